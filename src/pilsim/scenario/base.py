@@ -1,0 +1,26 @@
+"""Common base of every configuration model and the error that bad input raises.
+
+Configuration is parsed once, from TOML, into frozen pydantic models. Validation runs in pydantic's
+strict JSON mode so that a TOML string never silently becomes a number, while TOML arrays still
+fill tuple fields. Unknown keys are errors everywhere (``extra="forbid"``).
+"""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict
+
+
+class ConfigError(ValueError):
+    """Bad input: a file, key or value that cannot be used.
+
+    Parameters
+    ----------
+    message : str
+        One line that names the file, the dotted key and the problem.
+    """
+
+
+class ConfigModel(BaseModel):
+    """Frozen, strict, closed configuration model (the base of every ``[table]``)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, validate_default=True)
