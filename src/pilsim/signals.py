@@ -23,6 +23,8 @@ class AircraftMotion:
         Position of the CG relative to the initial point, north/east/down.
     altitude_m : float
         Altitude above sea level.
+    altitude_agl_m : float
+        Height above ground level.
     attitude_rad : ndarray, shape (3,)
         Euler angles (phi, theta, psi).
     velocity_body_mps : ndarray, shape (3,)
@@ -47,6 +49,7 @@ class AircraftMotion:
     time_s: float
     position_ned_m: np.ndarray
     altitude_m: float
+    altitude_agl_m: float
     attitude_rad: np.ndarray
     velocity_body_mps: np.ndarray
     calibrated_airspeed_mps: float
@@ -57,6 +60,45 @@ class AircraftMotion:
     omega_dot_body_radps2: np.ndarray
     r_pilot_body_m: np.ndarray
     f_pilot_ref_body_mps2: np.ndarray
+
+
+@dataclass(frozen=True, slots=True)
+class Controls:
+    """Pilot control inputs, normalised, added to the trimmed control positions.
+
+    Attributes
+    ----------
+    aileron, elevator, rudder : float
+        Deflection commands in -1..1 with JSBSim's signs (positive aileron rolls right,
+        positive elevator pitches nose down, positive rudder yaws left); the sum with the trim
+        value is clipped to -1..1.
+    throttle : float
+        Throttle change; the sum with the trimmed throttle is clipped to 0..1.
+    """
+
+    aileron: float = 0.0
+    elevator: float = 0.0
+    rudder: float = 0.0
+    throttle: float = 0.0
+
+
+@dataclass(frozen=True, slots=True)
+class ExternalLoads:
+    """Disturbance loads on the aircraft, body axes, about the CG.
+
+    Attributes
+    ----------
+    force_body_n : ndarray, shape (3,)
+        Force in N.
+    moment_body_nm : ndarray, shape (3,)
+        Moment (rolling, pitching, yawing) in N m.
+    wind_ned_mps : ndarray, shape (3,)
+        Additional uniform wind (north, east, down) in m/s, set as JSBSim gust velocity.
+    """
+
+    force_body_n: np.ndarray
+    moment_body_nm: np.ndarray
+    wind_ned_mps: np.ndarray
 
 
 @dataclass(frozen=True, slots=True)

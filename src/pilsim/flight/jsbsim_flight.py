@@ -1,0 +1,250 @@
+"""The flight adapter: one JSBSim instance, trimmed, stepped, read out in SI body axes."""
+
+from __future__ import annotations
+
+import math
+import shutil
+import tempfile
+from pathlib import Path
+
+import jsbsim
+import numpy as np
+
+from pilsim.flight import properties as prop
+from pilsim.flight.catalog import AircraftSource, jsbsim_root
+from pilsim.flight.overlay import write_overlay
+from pilsim.flight.quiet import captured_native_output
+from pilsim.scenario.disturbance import JSBSIM_SEVERITY_CODE, DisturbanceConfig, TurbulenceSeverity
+from pilsim.scenario.flight import JSBSIM_TRIM_CODE, InitialConditions, TrimConfig, TrimMode
+from pilsim.scenario.pilot import Control
+from pilsim.signals import AircraftMotion, Controls, ExternalLoads
+from pilsim.units import FT_TO_M, IN_TO_M, KT_TO_MPS, LBF_TO_N, LBFFT_TO_NM, SLUG_TO_KG
+
+# Mean earth radius (IUGG), for the local flat-earth north/east offsets of the logged position.
+_EARTH_RADIUS_M = 6371008.8
+_MPS_TO_FPS = 1.0 / FT_TO_M
+
+
+class FlightSetupError(ValueError):
+    """The aircraft could not be set up as the scenario asks (bad input, exit code 2).
+
+    Parameters
+    ----------
+    key : str
+        Dotted scenario key at fault, e.g. ``"trim.mode"``.
+    problem : str
+        What went wrong.
+    """
+
+    def __init__(self, key: str, problem: str) -> None:
+        super().__init__(f"{key}: {problem}")
+        self.key = key
+        self.problem = problem
+
+
+class JSBSimFlight:
+    """A trimmed JSBSim aircraft stepped at a fixed rate.
+
+    Parameters
+    ----------
+    source : AircraftSource
+        The aircraft definition (see :func:`pilsim.flight.catalog.resolve_aircraft`).
+    initial : InitialConditions
+        Flight condition to trim at.
+    trim : TrimConfig
+        Trim mode.
+    disturbance : DisturbanceConfig
+        Steady wind (set before trimming) and Dryden turbulence (switched on after trimming).
+    dt_s : float
+        Frame period.
+    seed : int
+        Seed of JSBSim's turbulence generator.
+
+    Raises
+    ------
+    FlightSetupError
+        When the model does not load, lacks flaps the scenario asks for, or does not trim.
+    """
+
+    def __init__(
+        self,
+        *,
+        source: AircraftSource,
+        initial: InitialConditions,
+        trim: TrimConfig,
+        disturbance: DisturbanceConfig,
+        dt_s: float,
+        seed: int,
+    ) -> None:
+        self.source = source
+        self.dt_s = dt_s
+        self._workdir = Path(tempfile.mkdtemp(prefix="pilsim-aircraft-"))
+        try:
+            self._fdm = self._load(source)
+            self.setup_log = self._initialise(initial, trim, disturbance, seed)
+        except BaseException:
+            self.close()
+            raise
+        fdm = self._fdm
+        self._n_engines = fdm.get_propulsion().get_num_engines()
+        self.trim_controls = {c: fdm[prop.CONTROL_PROPERTY[c]] for c in Control}
+        self._trim_throttle = [fdm[f"fcs/throttle-cmd-norm[{i}]"] for i in range(self._n_engines)]
+        self._lat0 = fdm[prop.POSITION[0]]
+        self._lon0 = fdm[prop.POSITION[1]]
+        self._cos_lat0 = math.cos(self._lat0)
+
+    # -- set-up -------------------------------------------------------------------------------
+    def _load(self, source: AircraftSource) -> jsbsim.FGFDMExec:
+        overlay = write_overlay(source, self._workdir)
+        root = jsbsim_root()
+        with captured_native_output() as lines:
+            fdm = jsbsim.FGFDMExec(str(root))
+            fdm.set_debug_level(0)
+            loaded = fdm.load_model_with_paths(
+                source.name, str(overlay.aircraft_dir), str(root / "engine"), str(root / "systems")
+            )
+        if not loaded:
+            raise FlightSetupError("aircraft.name", f"JSBSim could not load {source.xml_path}: {_last(lines)}")
+        fdm.set_dt(self.dt_s)
+        return fdm
+
+    def _initialise(
+        self, initial: InitialConditions, trim: TrimConfig, disturbance: DisturbanceConfig, seed: int
+    ) -> list[str]:
+        fdm = self._fdm
+        fdm["ic/h-sl-ft"] = initial.altitude_ft
+        fdm["ic/vc-kts"] = initial.calibrated_airspeed_kt
+        fdm["ic/psi-true-deg"] = initial.heading_deg
+        fdm["ic/gamma-deg"] = initial.flight_path_angle_deg
+        fdm["ic/lat-geod-deg"] = initial.latitude_deg
+        fdm["ic/long-gc-deg"] = initial.longitude_deg
+        if initial.flaps_norm > 0.0:
+            try:
+                fdm["fcs/flap-pos-norm"]
+            except KeyError:
+                raise FlightSetupError("initial.flaps_norm", f"aircraft {self.source.name} has no flaps") from None
+        fdm["fcs/flap-cmd-norm"] = initial.flaps_norm
+        fdm["fcs/gear-cmd-norm"] = 1.0 if initial.gear_down else 0.0
+        wind = disturbance.wind
+        towards = math.radians(wind.from_deg) + math.pi
+        fdm["atmosphere/wind-north-fps"] = wind.speed_mps * math.cos(towards) * _MPS_TO_FPS
+        fdm["atmosphere/wind-east-fps"] = wind.speed_mps * math.sin(towards) * _MPS_TO_FPS
+        with captured_native_output() as lines:
+            fdm.run_ic()
+            # Engines run before the trim: a trim with engines off fails (REFERENCE.md).
+            fdm.get_propulsion().init_running(-1)
+            fdm.run_ic()
+            if trim.mode is not TrimMode.NONE:
+                try:
+                    fdm["simulation/do_simple_trim"] = JSBSIM_TRIM_CODE[trim.mode]
+                except jsbsim.TrimFailureError as exc:
+                    failure = str(exc)
+                else:
+                    failure = None
+        if trim.mode is not TrimMode.NONE and failure is not None:
+            reason = _trim_reason(lines) or failure
+            raise FlightSetupError(
+                "trim.mode",
+                f"{trim.mode.value} trim of {self.source.name} failed at {initial.altitude_ft:g} ft, "
+                f"{initial.calibrated_airspeed_kt:g} KCAS: {reason}",
+            )
+        turbulence = disturbance.turbulence
+        if turbulence.severity is not TurbulenceSeverity.OFF:
+            fdm["atmosphere/randomseed"] = seed
+            fdm["atmosphere/turb-type"] = 3
+            fdm["turbulence/milspec/windspeed_at_20ft_AGL-fps"] = turbulence.wind_at_20ft_kt * KT_TO_MPS * _MPS_TO_FPS
+            fdm["turbulence/milspec/severity"] = JSBSIM_SEVERITY_CODE[turbulence.severity]
+        return lines
+
+    # -- stepping -----------------------------------------------------------------------------
+    def set_controls(self, controls: Controls) -> None:
+        """Apply pilot inputs as offsets from the trimmed control positions (clipped to range)."""
+        fdm = self._fdm
+        fdm[prop.CONTROL_PROPERTY[Control.AILERON]] = _clip(self.trim_controls[Control.AILERON] + controls.aileron, -1.0, 1.0)
+        fdm[prop.CONTROL_PROPERTY[Control.ELEVATOR]] = _clip(self.trim_controls[Control.ELEVATOR] + controls.elevator, -1.0, 1.0)
+        fdm[prop.CONTROL_PROPERTY[Control.RUDDER]] = _clip(self.trim_controls[Control.RUDDER] + controls.rudder, -1.0, 1.0)
+        for i, trimmed in enumerate(self._trim_throttle):
+            fdm[f"fcs/throttle-cmd-norm[{i}]"] = _clip(trimmed + controls.throttle, 0.0, 1.0)
+
+    def set_loads(self, loads: ExternalLoads) -> None:
+        """Apply disturbance forces and moments (body axes, at the CG) and a uniform wind."""
+        fdm = self._fdm
+        for name, value in zip(prop.FORCE_PROPERTIES, loads.force_body_n):
+            fdm[name] = float(value) / LBF_TO_N
+        for name, value in zip(prop.MOMENT_PROPERTIES, loads.moment_body_nm):
+            fdm[name] = float(value) / LBFFT_TO_NM
+        north, east, down = (float(v) * _MPS_TO_FPS for v in loads.wind_ned_mps)
+        fdm["atmosphere/gust-north-fps"] = north
+        fdm["atmosphere/gust-east-fps"] = east
+        fdm["atmosphere/gust-down-fps"] = down
+
+    def step(self, controls: Controls, loads: ExternalLoads | None = None) -> AircraftMotion:
+        """Advance one frame with the given inputs and return the new motion."""
+        self.set_controls(controls)
+        if loads is not None:
+            self.set_loads(loads)
+        self._fdm.run()
+        return self.motion()
+
+    def control_positions(self) -> dict[str, float]:
+        """Return the control commands JSBSim has now (trim plus pilot input, clipped)."""
+        return {c.value: self._fdm[prop.CONTROL_PROPERTY[c]] for c in Control}
+
+    def motion(self) -> AircraftMotion:
+        """Read the current aircraft motion, SI units, body axes."""
+        fdm = self._fdm
+        lat, lon, h_ft, agl_ft = (fdm[n] for n in prop.POSITION)
+        mass_kg = fdm[prop.MASS] * SLUG_TO_KG
+        f_cg = np.array([fdm[n] for n in prop.FORCE_TOTAL]) * (LBF_TO_N / mass_kg)
+        # Structural axes (x aft, y right, z up) to body axes (x forward, y right, z down).
+        r = np.array([fdm[e] - fdm[c] for e, c in zip(prop.EYEPOINT, prop.CG)]) * IN_TO_M
+        r[0] = -r[0]
+        r[2] = -r[2]
+        return AircraftMotion(
+            time_s=fdm.get_sim_time(),
+            position_ned_m=np.array(
+                [
+                    (lat - self._lat0) * _EARTH_RADIUS_M,
+                    (lon - self._lon0) * _EARTH_RADIUS_M * self._cos_lat0,
+                    -h_ft * FT_TO_M,
+                ]
+            ),
+            altitude_m=h_ft * FT_TO_M,
+            altitude_agl_m=agl_ft * FT_TO_M,
+            attitude_rad=np.array([fdm[n] for n in prop.ATTITUDE]),
+            velocity_body_mps=np.array([fdm[n] for n in prop.VELOCITY_BODY]) * FT_TO_M,
+            calibrated_airspeed_mps=fdm[prop.CAS] * KT_TO_MPS,
+            alpha_rad=fdm[prop.ALPHA],
+            beta_rad=fdm[prop.BETA],
+            f_cg_body_mps2=f_cg,
+            omega_body_radps=np.array([fdm[n] for n in prop.RATES]),
+            omega_dot_body_radps2=np.array([fdm[n] for n in prop.RATE_DOTS]),
+            r_pilot_body_m=r,
+            f_pilot_ref_body_mps2=np.array([fdm[n] for n in prop.A_PILOT]) * FT_TO_M,
+        )
+
+    def property(self, name: str) -> float:
+        """Read any JSBSim property (``KeyError`` if it does not exist)."""
+        return self._fdm[name]
+
+    def close(self) -> None:
+        """Release the JSBSim instance and the derived aircraft files."""
+        self._fdm = None  # type: ignore[assignment]
+        shutil.rmtree(self._workdir, ignore_errors=True)
+
+
+def _clip(value: float, low: float, high: float) -> float:
+    return low if value < low else high if value > high else value
+
+
+def _last(lines: list[str]) -> str:
+    meaningful = [line.strip() for line in lines if line.strip()]
+    return meaningful[-1] if meaningful else "no message"
+
+
+def _trim_reason(lines: list[str]) -> str:
+    for line in lines:
+        text = line.strip()
+        if "trimmable" in text or "Trim Failed" in text or "failed" in text.lower():
+            return " ".join(text.split())
+    return ""

@@ -1,0 +1,38 @@
+"""The scripted pilot: control inputs as functions of time, without a human."""
+
+from __future__ import annotations
+
+from pilsim.pilot.signals import SIGNAL_FUNCTIONS
+from pilsim.scenario.pilot import Control, ScriptedPilotConfig
+from pilsim.signals import Controls
+
+
+class ScriptedPilot:
+    """Sum of the configured signals per control.
+
+    Parameters
+    ----------
+    config : ScriptedPilotConfig
+        The ``[pilot]`` table.
+    """
+
+    def __init__(self, config: ScriptedPilotConfig) -> None:
+        self.config = config
+        self._terms = tuple(
+            (signal.control, SIGNAL_FUNCTIONS[signal.signal], signal) for signal in config.inputs
+        )
+
+    def reset(self) -> None:
+        """Nothing to reset: the pilot is a pure function of time."""
+
+    def step(self, time_s: float, observation: object = None) -> Controls:
+        """Return the control inputs at ``time_s`` (``observation`` is not used)."""
+        values = {c: 0.0 for c in Control}
+        for control, function, signal in self._terms:
+            values[control] += function(signal, time_s)
+        return Controls(
+            aileron=values[Control.AILERON],
+            elevator=values[Control.ELEVATOR],
+            rudder=values[Control.RUDDER],
+            throttle=values[Control.THROTTLE],
+        )

@@ -1,0 +1,130 @@
+"""Every topic of ``run.mcap``: its name, its JSON schema and how a frame's signal becomes a message.
+
+Messages are JSON objects, one per topic and frame, so that Foxglove can plot each field; vectors
+are JSON arrays whose element order is given in the schema's description. Blocks from later issues
+add their topics here and nowhere else.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from pilsim.signals import AircraftMotion, Controls
+
+
+@dataclass(frozen=True)
+class Topic:
+    """A log channel.
+
+    Attributes
+    ----------
+    name : str
+        Topic name, e.g. ``"/aircraft/state"``.
+    schema_name : str
+        Name of its JSON schema.
+    schema : dict
+        The JSON schema of each message.
+    """
+
+    name: str
+    schema_name: str
+    schema: dict
+
+
+def _vector(n: int, description: str) -> dict:
+    return {"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n, "description": description}
+
+
+def _number(description: str) -> dict:
+    return {"type": "number", "description": description}
+
+
+def _object(title: str, properties: dict[str, dict]) -> dict:
+    return {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": title,
+        "type": "object",
+        "properties": properties,
+        "required": sorted(properties),
+    }
+
+
+AIRCRAFT_STATE = Topic(
+    name="/aircraft/state",
+    schema_name="pilsim.AircraftState",
+    schema=_object(
+        "Aircraft motion, SI, body axes x forward y right z down",
+        {
+            "time_s": _number("Simulation time, s"),
+            "position_ned_m": _vector(3, "CG position from the start point, north/east/down, m"),
+            "altitude_m": _number("Altitude above sea level, m"),
+            "altitude_agl_m": _number("Height above ground, m"),
+            "attitude_rad": _vector(3, "Euler angles phi, theta, psi, rad"),
+            "velocity_body_mps": _vector(3, "u, v, w, m/s"),
+            "calibrated_airspeed_mps": _number("Calibrated airspeed, m/s"),
+            "alpha_rad": _number("Angle of attack, rad"),
+            "beta_rad": _number("Sideslip, rad"),
+            "f_cg_body_mps2": _vector(3, "Specific force at the CG, m/s^2"),
+            "omega_body_radps": _vector(3, "Body rates p, q, r, rad/s"),
+            "omega_dot_body_radps2": _vector(3, "Body angular accelerations, rad/s^2"),
+            "r_pilot_body_m": _vector(3, "Lever arm CG to eyepoint, m"),
+            "f_pilot_ref_body_mps2": _vector(3, "JSBSim accelerations/a-pilot-*, specific force at the eyepoint, m/s^2"),
+        },
+    ),
+)
+
+CONTROLS = Topic(
+    name="/pilot/controls",
+    schema_name="pilsim.Controls",
+    schema=_object(
+        "Pilot inputs (offsets from trim) and the resulting JSBSim commands, normalised",
+        {
+            "input": {
+                "type": "object",
+                "description": "Pilot input per control, offset from trim",
+                "properties": {k: _number(k) for k in ("aileron", "elevator", "rudder", "throttle")},
+            },
+            "command": {
+                "type": "object",
+                "description": "fcs/*-cmd-norm after adding trim and clipping",
+                "properties": {k: _number(k) for k in ("aileron", "elevator", "rudder", "throttle")},
+            },
+        },
+    ),
+)
+
+ALL_TOPICS: tuple[Topic, ...] = (AIRCRAFT_STATE, CONTROLS)
+
+
+def aircraft_state_message(motion: AircraftMotion) -> dict[str, Any]:
+    """Message of :data:`AIRCRAFT_STATE` for one frame."""
+    return {
+        "time_s": motion.time_s,
+        "position_ned_m": motion.position_ned_m.tolist(),
+        "altitude_m": motion.altitude_m,
+        "altitude_agl_m": motion.altitude_agl_m,
+        "attitude_rad": motion.attitude_rad.tolist(),
+        "velocity_body_mps": motion.velocity_body_mps.tolist(),
+        "calibrated_airspeed_mps": motion.calibrated_airspeed_mps,
+        "alpha_rad": motion.alpha_rad,
+        "beta_rad": motion.beta_rad,
+        "f_cg_body_mps2": motion.f_cg_body_mps2.tolist(),
+        "omega_body_radps": motion.omega_body_radps.tolist(),
+        "omega_dot_body_radps2": motion.omega_dot_body_radps2.tolist(),
+        "r_pilot_body_m": motion.r_pilot_body_m.tolist(),
+        "f_pilot_ref_body_mps2": motion.f_pilot_ref_body_mps2.tolist(),
+    }
+
+
+def controls_message(controls: Controls, command: dict[str, float]) -> dict[str, Any]:
+    """Message of :data:`CONTROLS` for one frame."""
+    return {
+        "input": {
+            "aileron": controls.aileron,
+            "elevator": controls.elevator,
+            "rudder": controls.rudder,
+            "throttle": controls.throttle,
+        },
+        "command": command,
+    }

@@ -1,0 +1,71 @@
+"""The shared record of one frame and the contract of a pipeline stage."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+from pilsim.record.topics import Topic
+from pilsim.signals import AircraftMotion, Controls, ExternalLoads
+
+
+@dataclass(slots=True)
+class Frame:
+    """What the stages of one frame hand to each other, in loop order.
+
+    Each stage reads the fields earlier stages filled in and fills in its own; later issues add
+    fields for their blocks (cueing output, platform state, perceived cues).
+
+    Attributes
+    ----------
+    index : int
+        Frame number, from 0.
+    time_s : float
+        Simulation time at the start of the frame.
+    log_time_ns : int
+        ``time_s`` in integer nanoseconds, the log time of every message of the frame.
+    controls : Controls
+        Pilot inputs.
+    loads : ExternalLoads or None
+        Disturbance loads for JSBSim.
+    motion : AircraftMotion or None
+        Aircraft motion after the flight step.
+    extras : dict
+        Outputs of the stages that have no dedicated field yet.
+    """
+
+    index: int = 0
+    time_s: float = 0.0
+    log_time_ns: int = 0
+    controls: Controls = Controls()
+    loads: ExternalLoads | None = None
+    motion: AircraftMotion | None = None
+    extras: dict[str, Any] | None = None
+
+
+class Stage(Protocol):
+    """One block of the closed loop, wrapped for the runner.
+
+    Attributes
+    ----------
+    name : str
+        Short name (used in metrics).
+    topics : tuple of Topic
+        The log channels this stage writes.
+    """
+
+    name: str
+    topics: tuple[Topic, ...]
+
+    def step(self, frame: Frame) -> None:
+        """Advance the block by one frame, reading and filling ``frame``."""
+
+    def messages(self, frame: Frame) -> Iterable[tuple[str, dict[str, Any]]]:
+        """Yield ``(topic, message)`` to log for this frame."""
+
+    def metrics(self) -> dict[str, Any]:
+        """Return the stage's summary figures for ``metrics.json`` (may be empty)."""
+
+    def close(self) -> None:
+        """Release resources."""

@@ -1,0 +1,121 @@
+"""Turn a scenario into the stages of a run, and run them into an open log."""
+
+from __future__ import annotations
+
+import json
+import platform as _platform
+from dataclasses import dataclass
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import IO
+
+from pilsim import __version__
+from pilsim.flight import FlightSetupError, JSBSimFlight, resolve_aircraft, shipped_aircraft
+from pilsim.flight.catalog import AircraftSource
+from pilsim.pilot import make_pilot
+from pilsim.record.writer import McapRecorder
+from pilsim.runner.frame import Stage
+from pilsim.runner.loop import RunResult, run_loop
+from pilsim.runner.pacing import RealtimePacer
+from pilsim.runner.stages import FlightStage, PilotStage
+from pilsim.scenario.base import ConfigError
+from pilsim.scenario.model import Scenario
+
+_VERSIONED = ("pilsim", "jsbsim", "numpy", "scipy", "mcap", "pymavlink", "pydantic", "click")
+
+
+def aircraft_search_dirs(scenario: Scenario, scenario_path: Path) -> list[Path]:
+    """Folders searched for the aircraft, in order: the scenario's ``aircraft_dir``, ``./aircraft``."""
+    dirs = []
+    if scenario.aircraft.aircraft_dir:
+        dirs.append((scenario_path.parent / scenario.aircraft.aircraft_dir).resolve())
+    dirs.append(Path.cwd() / "aircraft")
+    return dirs
+
+
+def find_aircraft(scenario: Scenario, scenario_path: Path) -> AircraftSource:
+    """Resolve the scenario's aircraft or raise :class:`ConfigError` naming ``aircraft.name``."""
+    source = resolve_aircraft(scenario.aircraft.name, aircraft_search_dirs(scenario, scenario_path))
+    if source is None:
+        known = ", ".join(shipped_aircraft()[:12])
+        raise ConfigError(
+            f"{scenario_path}: aircraft.name: unknown aircraft {scenario.aircraft.name!r} "
+            f"(not in aircraft/ nor shipped with JSBSim, e.g. {known}, ...)"
+        )
+    return source
+
+
+@dataclass
+class PreparedRun:
+    """A scenario whose blocks are built and trimmed, ready to run.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    stages : list of Stage
+    """
+
+    scenario: Scenario
+    stages: list[Stage]
+
+    def close(self) -> None:
+        """Release every stage."""
+        for stage in self.stages:
+            stage.close()
+
+
+def prepare_run(scenario: Scenario, scenario_path: Path) -> PreparedRun:
+    """Build the stages of ``scenario``; every set-up failure is a :class:`ConfigError`.
+
+    Nothing is written to disk here, so a run that never starts leaves nothing behind.
+    """
+    source = find_aircraft(scenario, scenario_path)
+    try:
+        flight = JSBSimFlight(
+            source=source,
+            initial=scenario.initial,
+            trim=scenario.trim,
+            disturbance=scenario.disturbance,
+            dt_s=scenario.simulation.dt_s,
+            seed=scenario.simulation.seed,
+        )
+    except FlightSetupError as exc:
+        raise ConfigError(f"{scenario_path}: {exc.key}: {exc.problem}") from None
+    stages: list[Stage] = [PilotStage(make_pilot(scenario.pilot)), FlightStage(flight, scenario.envelope)]
+    return PreparedRun(scenario=scenario, stages=stages)
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of pilsim, its main dependencies and Python."""
+    versions = {"python": _platform.python_version()}
+    for name in _VERSIONED:
+        try:
+            versions[name] = version(name)
+        except PackageNotFoundError:
+            versions[name] = "not installed"
+    return versions
+
+
+def execute(prepared: PreparedRun, stream: IO[bytes], *, realtime: bool = False) -> RunResult:
+    """Run a prepared scenario, logging into ``stream`` (an MCAP file the caller opened).
+
+    The log's metadata holds the fully resolved configuration, the package versions and the seed.
+    """
+    scenario = prepared.scenario
+    topics = tuple(topic for stage in prepared.stages for topic in stage.topics)
+    recorder = McapRecorder(stream, scenario.record, library=f"pilsim {__version__}", topics=topics)
+    try:
+        recorder.add_metadata(
+            "pilsim.run",
+            {
+                "config": json.dumps(scenario.resolved(), sort_keys=True),
+                "versions": json.dumps(package_versions(), sort_keys=True),
+                "seed": str(scenario.simulation.seed),
+            },
+        )
+        sim = scenario.simulation
+        n_frames = int(round(sim.duration_s * sim.rate_hz))
+        pacer = RealtimePacer(sim.dt_s) if realtime else None
+        return run_loop(prepared.stages, rate_hz=sim.rate_hz, n_frames=n_frames, recorder=recorder, pacer=pacer)
+    finally:
+        recorder.finish()

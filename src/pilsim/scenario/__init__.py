@@ -1,0 +1,7 @@
+"""Scenario files: TOML parsed once into typed, validated, frozen configuration objects."""
+
+from pilsim.scenario.base import ConfigError, ConfigModel
+from pilsim.scenario.load import load_scenario, read_toml, validate_model
+from pilsim.scenario.model import Scenario
+
+__all__ = ["ConfigError", "ConfigModel", "Scenario", "load_scenario", "read_toml", "validate_model"]

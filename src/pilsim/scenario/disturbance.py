@@ -1,0 +1,54 @@
+"""Configuration of the atmosphere's disturbances: steady wind and JSBSim's Dryden turbulence."""
+
+from __future__ import annotations
+
+from enum import Enum
+
+from pydantic import Field
+
+from pilsim.scenario.base import ConfigModel
+from pilsim.units import KT_TO_MPS
+
+
+class SteadyWindConfig(ConfigModel):
+    """``[disturbance.wind]``: a constant wind, NED, the direction it blows *from*."""
+
+    speed_kt: float = Field(0.0, ge=0.0, le=150.0, description="Wind speed, kt.")
+    from_deg: float = Field(0.0, ge=0.0, lt=360.0, description="Direction the wind comes from, deg true.")
+
+    @property
+    def speed_mps(self) -> float:
+        """Wind speed in m/s."""
+        return self.speed_kt * KT_TO_MPS
+
+
+class TurbulenceSeverity(str, Enum):
+    """MIL-F-8785C / MIL-HDBK-1797 probability-of-exceedance levels as JSBSim numbers them."""
+
+    OFF = "off"
+    LIGHT = "light"
+    MODERATE = "moderate"
+    SEVERE = "severe"
+
+
+# JSBSim's turbulence/milspec/severity table index (FGWinds: 3 = light, 4 = moderate, 6 = severe).
+JSBSIM_SEVERITY_CODE = {
+    TurbulenceSeverity.OFF: 0,
+    TurbulenceSeverity.LIGHT: 3,
+    TurbulenceSeverity.MODERATE: 4,
+    TurbulenceSeverity.SEVERE: 6,
+}
+
+
+class TurbulenceConfig(ConfigModel):
+    """``[disturbance.turbulence]``: JSBSim's MIL-spec Dryden turbulence, seeded by ``simulation.seed``."""
+
+    severity: TurbulenceSeverity = Field(TurbulenceSeverity.OFF, description="off, light, moderate or severe.")
+    wind_at_20ft_kt: float = Field(15.0, ge=0.0, le=100.0, description="Wind speed 20 ft above ground (low-altitude model), kt.")
+
+
+class DisturbanceConfig(ConfigModel):
+    """``[disturbance]``: what the atmosphere does to the aircraft."""
+
+    wind: SteadyWindConfig = SteadyWindConfig()
+    turbulence: TurbulenceConfig = TurbulenceConfig()

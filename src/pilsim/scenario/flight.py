@@ -1,0 +1,102 @@
+"""Configuration of the aircraft, its initial conditions, trim, and the simulation itself."""
+
+from __future__ import annotations
+
+from enum import Enum
+
+from pydantic import Field
+
+from pilsim.scenario.base import ConfigModel
+from pilsim.units import DEG_TO_RAD, FT_TO_M, KT_TO_MPS
+
+
+class AircraftConfig(ConfigModel):
+    """``[aircraft]``: which JSBSim aircraft flies."""
+
+    name: str = Field(
+        "737",
+        min_length=1,
+        description="JSBSim aircraft: a shipped one (737, A320, c172p, ...) or one in the "
+        "project's aircraft/ folder.",
+    )
+    aircraft_dir: str | None = Field(
+        None,
+        description="Extra folder holding <name>/<name>.xml, relative to the scenario file; "
+        "searched before the project's aircraft/ folder and JSBSim's shipped aircraft.",
+    )
+
+
+class InitialConditions(ConfigModel):
+    """``[initial]``: the flight condition the aircraft is trimmed at."""
+
+    altitude_ft: float = Field(10000.0, ge=0.0, le=60000.0, description="Altitude above sea level, ft.")
+    calibrated_airspeed_kt: float = Field(250.0, gt=0.0, le=600.0, description="Calibrated airspeed, kt.")
+    heading_deg: float = Field(0.0, ge=0.0, lt=360.0, description="True heading, deg.")
+    flight_path_angle_deg: float = Field(0.0, ge=-20.0, le=20.0, description="Flight-path angle, deg (climb positive).")
+    latitude_deg: float = Field(52.47, ge=-89.0, le=89.0, description="Geodetic latitude, deg (default Berlin).")
+    longitude_deg: float = Field(13.40, ge=-180.0, le=180.0, description="Longitude, deg.")
+    flaps_norm: float = Field(0.0, ge=0.0, le=1.0, description="Flap handle, 0 (up) to 1 (full); needs an aircraft with flaps.")
+    gear_down: bool = Field(False, description="Landing gear down.")
+
+    @property
+    def altitude_m(self) -> float:
+        """Altitude above sea level in m."""
+        return self.altitude_ft * FT_TO_M
+
+    @property
+    def calibrated_airspeed_mps(self) -> float:
+        """Calibrated airspeed in m/s."""
+        return self.calibrated_airspeed_kt * KT_TO_MPS
+
+    @property
+    def heading_rad(self) -> float:
+        """True heading in rad."""
+        return self.heading_deg * DEG_TO_RAD
+
+
+class TrimMode(str, Enum):
+    """JSBSim trim modes (``simulation/do_simple_trim`` values in :data:`JSBSIM_TRIM_CODE`)."""
+
+    NONE = "none"
+    LONGITUDINAL = "longitudinal"
+    FULL = "full"
+    GROUND = "ground"
+    PULLUP = "pullup"
+    TURN = "turn"
+
+
+JSBSIM_TRIM_CODE = {
+    TrimMode.LONGITUDINAL: 0,
+    TrimMode.FULL: 1,
+    TrimMode.GROUND: 2,
+    TrimMode.PULLUP: 3,
+    TrimMode.TURN: 5,
+}
+
+
+class TrimConfig(ConfigModel):
+    """``[trim]``: how the initial state is trimmed (engines are started first)."""
+
+    mode: TrimMode = Field(TrimMode.FULL, description="none, longitudinal, full, ground, pullup or turn.")
+
+
+class SimulationConfig(ConfigModel):
+    """``[simulation]``: the fixed-step loop."""
+
+    rate_hz: float = Field(120.0, ge=10.0, le=2000.0, description="Frame rate of the closed loop, Hz.")
+    duration_s: float = Field(60.0, gt=0.0, le=86400.0, description="Simulated time, s.")
+    seed: int = Field(0, ge=0, lt=2**31, description="Seed of every random process of the run.")
+
+    @property
+    def dt_s(self) -> float:
+        """Frame period in s."""
+        return 1.0 / self.rate_hz
+
+
+class EnvelopeConfig(ConfigModel):
+    """``[envelope]``: the aircraft states that end a run as diverged."""
+
+    min_altitude_agl_ft: float = Field(0.0, ge=0.0, description="Ground impact below this height above ground, ft.")
+    min_calibrated_airspeed_kt: float = Field(30.0, ge=0.0, description="Lowest calibrated airspeed, kt.")
+    max_calibrated_airspeed_kt: float = Field(500.0, gt=0.0, description="Highest calibrated airspeed, kt.")
+    max_abs_alpha_deg: float = Field(40.0, gt=0.0, le=90.0, description="Largest |angle of attack|, deg.")

@@ -1,0 +1,39 @@
+"""The whole scenario: one frozen model per TOML table."""
+
+from __future__ import annotations
+
+from pydantic import Field
+
+from pilsim.scenario.base import ConfigModel
+from pilsim.scenario.disturbance import DisturbanceConfig
+from pilsim.scenario.flight import (
+    AircraftConfig,
+    EnvelopeConfig,
+    InitialConditions,
+    SimulationConfig,
+    TrimConfig,
+)
+from pilsim.scenario.pilot import PilotConfig, ScriptedPilotConfig
+from pilsim.scenario.record import RecordConfig
+
+
+class Scenario(ConfigModel):
+    """A complete, resolved scenario (every default filled in).
+
+    Each attribute is one TOML table; see the attribute's class for its keys.
+    """
+
+    name: str = Field("scenario", min_length=1, description="Run name; defaults to the file's stem.")
+    description: str = Field("", description="Free text, kept in the log.")
+    aircraft: AircraftConfig = AircraftConfig()
+    initial: InitialConditions = InitialConditions()
+    trim: TrimConfig = TrimConfig()
+    simulation: SimulationConfig = SimulationConfig()
+    envelope: EnvelopeConfig = EnvelopeConfig()
+    pilot: PilotConfig = ScriptedPilotConfig()
+    disturbance: DisturbanceConfig = DisturbanceConfig()
+    record: RecordConfig = RecordConfig()
+
+    def resolved(self) -> dict:
+        """Return the fully resolved configuration as JSON-compatible data."""
+        return self.model_dump(mode="json")
