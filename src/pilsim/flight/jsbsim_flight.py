@@ -96,6 +96,7 @@ class JSBSimFlight:
     # -- set-up -------------------------------------------------------------------------------
     def _load(self, source: AircraftSource) -> jsbsim.FGFDMExec:
         overlay = write_overlay(source, self._workdir)
+        self._has_flaps = overlay.has_flaps
         root = jsbsim_root()
         with captured_native_output() as lines:
             fdm = jsbsim.FGFDMExec(str(root))
@@ -112,17 +113,16 @@ class JSBSimFlight:
         self, initial: InitialConditions, trim: TrimConfig, disturbance: DisturbanceConfig, seed: int
     ) -> list[str]:
         fdm = self._fdm
-        fdm["ic/h-sl-ft"] = initial.altitude_ft
-        fdm["ic/vc-kts"] = initial.calibrated_airspeed_kt
-        fdm["ic/psi-true-deg"] = initial.heading_deg
-        fdm["ic/gamma-deg"] = initial.flight_path_angle_deg
+        # Position first: JSBSim keeps the true airspeed, not the calibrated one, when the
+        # position changes, so speed and altitude are set afterwards.
         fdm["ic/lat-geod-deg"] = initial.latitude_deg
         fdm["ic/long-gc-deg"] = initial.longitude_deg
-        if initial.flaps_norm > 0.0:
-            try:
-                fdm["fcs/flap-pos-norm"]
-            except KeyError:
-                raise FlightSetupError("initial.flaps_norm", f"aircraft {self.source.name} has no flaps") from None
+        fdm["ic/h-sl-ft"] = initial.altitude_ft
+        fdm["ic/psi-true-deg"] = initial.heading_deg
+        fdm["ic/gamma-deg"] = initial.flight_path_angle_deg
+        fdm["ic/vc-kts"] = initial.calibrated_airspeed_kt
+        if initial.flaps_norm > 0.0 and not self._has_flaps:
+            raise FlightSetupError("initial.flaps_norm", f"aircraft {self.source.name} has no flaps")
         fdm["fcs/flap-cmd-norm"] = initial.flaps_norm
         fdm["fcs/gear-cmd-norm"] = 1.0 if initial.gear_down else 0.0
         wind = disturbance.wind

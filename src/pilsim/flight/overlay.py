@@ -31,10 +31,13 @@ class OverlayResult:
         Folder to pass to JSBSim as its aircraft path (holds ``<name>/<name>.xml``).
     removed_io : int
         Number of ``<input>``/``<output>`` elements removed.
+    has_flaps : bool
+        Whether a flight-control component reads the flap handle ``fcs/flap-cmd-norm``.
     """
 
     aircraft_dir: Path
     removed_io: int
+    has_flaps: bool
 
 
 class OverlayError(ValueError):
@@ -65,6 +68,7 @@ def write_overlay(source: AircraftSource, workdir: Path) -> OverlayResult:
         for element in root.findall(tag):
             root.remove(element)
             removed += 1
+    has_flaps = any("fcs/flap-cmd-norm" in (element.text or "") for element in root.iter("input"))
     cg_in = _cg_location_in(root, source)
     reactions = root.find("external_reactions")
     if reactions is None:
@@ -84,7 +88,7 @@ def write_overlay(source: AircraftSource, workdir: Path) -> OverlayResult:
         link = target / extra.name
         if extra.name != f"{source.name}.xml" and not link.exists():
             link.symlink_to(extra.resolve())
-    return OverlayResult(aircraft_dir=workdir, removed_io=removed)
+    return OverlayResult(aircraft_dir=workdir, removed_io=removed, has_flaps=has_flaps)
 
 
 def _cg_location_in(root: ET.Element, source: AircraftSource) -> tuple[float, float, float]:

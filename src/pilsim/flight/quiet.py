@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import io
 import os
 import sys
 import tempfile
@@ -14,7 +15,8 @@ def captured_native_output() -> Iterator[list[str]]:
     """Redirect file descriptors 1 and 2 to a temporary file for the duration of the block.
 
     JSBSim writes its banner, model summary and trim reports straight to the C++ streams, which
-    Python's ``sys.stdout`` cannot intercept; a CLI must not show them.
+    Python's ``sys.stdout`` cannot intercept, and some of its messages through Python's own
+    ``sys.stdout``; both are captured, since a CLI must not show them.
 
     Yields
     ------
@@ -25,11 +27,13 @@ def captured_native_output() -> Iterator[list[str]]:
     sys.stdout.flush()
     sys.stderr.flush()
     saved = [os.dup(1), os.dup(2)]
+    python_text = io.StringIO()
     with tempfile.TemporaryFile(mode="w+b") as sink:
         try:
             os.dup2(sink.fileno(), 1)
             os.dup2(sink.fileno(), 2)
-            yield lines
+            with contextlib.redirect_stdout(python_text), contextlib.redirect_stderr(python_text):
+                yield lines
         finally:
             sys.stdout.flush()
             sys.stderr.flush()
@@ -39,3 +43,4 @@ def captured_native_output() -> Iterator[list[str]]:
                 os.close(fd)
             sink.seek(0)
             lines.extend(sink.read().decode("utf-8", "replace").splitlines())
+            lines.extend(python_text.getvalue().splitlines())

@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from mcap.exceptions import McapError
 from mcap.records import Channel, Header, Message, Metadata
 from mcap.stream_reader import StreamReader
 
@@ -97,12 +96,9 @@ def read_log(path: str | Path) -> RunLog:
                     log.metadata[record.name] = dict(record.metadata)
         except LogError:
             raise
-        except McapError as exc:
-            if not channels and not log.metadata:
-                raise LogError(f"{path}: not an MCAP file ({exc})") from None
-            log.truncated = True
-        except (EOFError, ValueError, OSError, json.JSONDecodeError, Exception) as exc:  # noqa: BLE001
-            # A killed writer leaves a partial record at the end; the complete chunks before it stand.
+        except Exception as exc:  # noqa: BLE001
+            # A killed writer leaves a partial record at the end (the decoder may fail in any of
+            # its layers: framing, zstd, lz4, JSON); the complete chunks before it stand.
             if not channels and not log.metadata:
                 raise LogError(f"{path}: not a readable MCAP file ({type(exc).__name__}: {exc})") from None
             log.truncated = True

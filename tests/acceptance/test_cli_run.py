@@ -1,0 +1,218 @@
+"""Whole `pil` runs: exit codes, outputs, determinism, logs closed on every way out."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from pilsim.cli import main
+from pilsim.record import read_log
+from pilsim.record.topics import AIRCRAFT_STATE, CONTROLS
+from tests.conftest import EXPERIMENTS
+
+SHORT = """
+[aircraft]
+name = "A320"
+[simulation]
+duration_s = {duration}
+seed = {seed}
+[[pilot.inputs]]
+control = "aileron"
+signal = "doublet"
+start_s = 0.5
+amplitude = 0.2
+pulse_s = 0.5
+"""
+
+
+def _invoke(*args: str):
+    return CliRunner().invoke(main, list(args), catch_exceptions=False)
+
+
+def test_version_and_help():
+    assert _invoke("--version").output.startswith("pil, version ")
+    out = _invoke("run", "--help").output
+    assert "--realtime" in out and "--duration" in out and "--out" in out
+
+
+def test_run_default_experiment_writes_log_and_metrics(tmp_path):
+    out = tmp_path / "run"
+    result = _invoke("run", str(EXPERIMENTS / "cruise-doublets.toml"), "--out", str(out), "--duration", "8")
+    assert result.exit_code == 0, result.output
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["status"] == "completed"
+    assert metrics["frames"] == 960
+    assert metrics["sim_time_s"] == pytest.approx(8.0)
+    assert metrics["realtime_factor"] > 0.0
+    log = read_log(out / "run.mcap")
+    assert not log.truncated
+    assert len(log.messages[AIRCRAFT_STATE.name]) == 960
+    assert len(log.messages[CONTROLS.name]) == 960
+    config = json.loads(log.metadata["pilsim.run"]["config"])
+    assert config["simulation"]["duration_s"] == 8.0
+    assert config["aircraft"]["name"] == "737"
+    assert log.metadata["pilsim.run"]["seed"] == "1"
+    assert "jsbsim" in json.loads(log.metadata["pilsim.run"]["versions"])
+    # The doublet at 5 s rolls the aircraft right first.
+    roll = log.series(AIRCRAFT_STATE.name, "attitude_rad")[:, 0]
+    assert roll[int(6.4 * 120)] > 0.02
+
+
+def test_same_seed_same_log(tmp_path, write_scenario):
+    scenario = write_scenario(SHORT.format(duration=3.0, seed=5))
+    for name in ("a", "b"):
+        assert _invoke("run", str(scenario), "--out", str(tmp_path / name)).exit_code == 0
+    assert (tmp_path / "a" / "run.mcap").read_bytes() == (tmp_path / "b" / "run.mcap").read_bytes()
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ("[simulation]\nduration_s = -1.0", "simulation.duration_s"),
+        ("[aircraft]\nname = \"Concorde2\"", "aircraft.name: unknown aircraft 'Concorde2'"),
+        ("[aircraft]\nname = \"c172p\"\n[initial]\naltitude_ft = 3000.0\ncalibrated_airspeed_kt = 190.0", "trim.mode: full trim of c172p failed"),
+        ("[unknown]\nx = 1", "unknown: unknown key"),
+        ("[simulation\n", "TOML syntax error"),
+    ],
+)
+def test_bad_input_exit_2_one_line_nothing_written(tmp_path, write_scenario, text, fragment):
+    scenario = write_scenario(text)
+    out = tmp_path / "out"
+    for command in ("run", "validate"):
+        args = [command, str(scenario)] + (["--out", str(out)] if command == "run" else [])
+        result = CliRunner().invoke(main, args)
+        if command == "validate" and "trim" in fragment:
+            assert result.exit_code == 0  # validate does not trim
+            continue
+        assert result.exit_code == 2, result.output
+        lines = result.output.strip().splitlines()
+        assert len(lines) == 1 and fragment in lines[0] and str(scenario) in lines[0]
+        assert "Traceback" not in result.output
+    assert not out.exists()
+
+
+def test_missing_scenario_file(tmp_path):
+    result = CliRunner().invoke(main, ["run", str(tmp_path / "nope.toml")])
+    assert result.exit_code == 2
+    assert "nope.toml: file not found" in result.output
+
+
+def test_bad_duration_option(write_scenario):
+    result = CliRunner().invoke(main, ["run", str(write_scenario("")), "--duration", "0"])
+    assert result.exit_code == 2
+
+
+def test_divergence_exits_1_and_closes_log(tmp_path, write_scenario):
+    # Full nose-down elevator from a low altitude: ground impact within seconds.
+    scenario = write_scenario(
+        """
+        [aircraft]
+        name = "c172p"
+        [initial]
+        altitude_ft = 600.0
+        calibrated_airspeed_kt = 100.0
+        [simulation]
+        duration_s = 60.0
+        [[pilot.inputs]]
+        control = "elevator"
+        signal = "step"
+        amplitude = 1.0
+        """
+    )
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["run", str(scenario), "--out", str(out)])
+    assert result.exit_code == 1
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["status"] == "diverged"
+    assert metrics["reason"] in ("ground_impact", "airspeed_envelope", "alpha_envelope")
+    log = read_log(out / "run.mcap")
+    assert not log.truncated
+    assert len(log.messages[AIRCRAFT_STATE.name]) == metrics["frames"] > 0
+
+
+def test_exception_in_a_stage_leaves_readable_log(tmp_path, write_scenario):
+    from pilsim.runner import execute, prepare_run
+    from pilsim.runner.loop import RunStatus
+    from pilsim.scenario import load_scenario
+
+    class Boom:
+        name, topics = "boom", ()
+
+        def step(self, frame):
+            if frame.index == 100:
+                raise RuntimeError("sensor exploded")
+
+        def messages(self, frame):
+            return ()
+
+        def metrics(self):
+            return {}
+
+        def close(self):
+            pass
+
+    path = write_scenario(SHORT.format(duration=5.0, seed=0))
+    prepared = prepare_run(load_scenario(path), path)
+    prepared.stages.append(Boom())
+    with (tmp_path / "run.mcap").open("wb") as stream:
+        result = execute(prepared, stream)
+    prepared.close()
+    assert result.status is RunStatus.FAILED and "sensor exploded" in result.detail
+    log = read_log(tmp_path / "run.mcap")
+    assert not log.truncated
+    assert len(log.messages[AIRCRAFT_STATE.name]) == 100
+
+
+def _start(tmp_path: Path, scenario: Path, *extra: str) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.Popen(
+        [sys.executable, "-m", "pilsim.cli", "run", str(scenario), "--out", str(tmp_path / "out"), *extra],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+    )
+
+
+def _wait_for_log(tmp_path: Path, size: int = 20000, timeout_s: float = 60.0) -> None:
+    log = tmp_path / "out" / "run.mcap"
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if log.exists() and log.stat().st_size > size:
+            return
+        time.sleep(0.05)
+    raise AssertionError("the run did not start writing its log")
+
+
+def test_ctrl_c_finishes_the_log(tmp_path, write_scenario):
+    scenario = write_scenario(SHORT.format(duration=600.0, seed=0))
+    process = _start(tmp_path, scenario, "--realtime")
+    _wait_for_log(tmp_path, size=5000)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr
+    assert b"Traceback" not in stderr
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert metrics["status"] == "interrupted"
+    assert metrics["realtime"]["frames"] >= metrics["frames"] > 0
+    log = read_log(tmp_path / "out" / "run.mcap")
+    assert not log.truncated
+    assert len(log.messages[AIRCRAFT_STATE.name]) == metrics["frames"]
+
+
+def test_hard_kill_keeps_flushed_chunks(tmp_path, write_scenario):
+    scenario = write_scenario(SHORT.format(duration=600.0, seed=0))
+    process = _start(tmp_path, scenario, "--realtime")
+    _wait_for_log(tmp_path, size=5000)
+    time.sleep(1.5)
+    process.kill()
+    process.wait(timeout=30)
+    log = read_log(tmp_path / "out" / "run.mcap")
+    assert log.truncated
+    assert len(log.messages[AIRCRAFT_STATE.name]) >= 120  # at least the first flushed second
+    assert json.loads(log.metadata["pilsim.run"]["config"])["aircraft"]["name"] == "A320"
