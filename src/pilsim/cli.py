@@ -64,7 +64,7 @@ def run(scenario_file: Path, out_dir: Path | None, realtime: bool, duration_s: f
         if duration_s is not None:
             simulation = scenario.simulation.model_copy(update={"duration_s": duration_s})
             scenario = scenario.model_copy(update={"simulation": simulation})
-        prepared = prepare_run(scenario, scenario_file)
+        prepared = prepare_run(scenario, scenario_file, realtime=realtime)
     except ConfigError as exc:
         raise _bad_input(str(exc)) from None
     try:

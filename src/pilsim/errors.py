@@ -1,7 +1,26 @@
 """Exceptions that end a run after it started (exit code 1, log closed).
 
-Bad input before a run starts is :class:`pilsim.scenario.base.ConfigError` (exit code 2).
+Bad input before a run starts is :class:`pilsim.scenario.base.ConfigError` (exit code 2); a
+block that finds bad input while it is set up raises :class:`SetupError` with the scenario key,
+and the runner adds the file name.
 """
+
+
+class SetupError(ValueError):
+    """A block could not be set up as the scenario asks (bad input, exit code 2).
+
+    Parameters
+    ----------
+    key : str
+        Dotted scenario key at fault, e.g. ``"trim.mode"`` or ``"pilot.file"``.
+    problem : str
+        What went wrong.
+    """
+
+    def __init__(self, key: str, problem: str) -> None:
+        super().__init__(f"{key}: {problem}")
+        self.key = key
+        self.problem = problem
 
 
 class SimulationDiverged(RuntimeError):

@@ -10,6 +10,7 @@ from pathlib import Path
 import jsbsim
 import numpy as np
 
+from pilsim.errors import SetupError
 from pilsim.flight import properties as prop
 from pilsim.flight.catalog import AircraftSource, jsbsim_root
 from pilsim.flight.overlay import write_overlay
@@ -25,21 +26,8 @@ _EARTH_RADIUS_M = 6371008.8
 _MPS_TO_FPS = 1.0 / FT_TO_M
 
 
-class FlightSetupError(ValueError):
-    """The aircraft could not be set up as the scenario asks (bad input, exit code 2).
-
-    Parameters
-    ----------
-    key : str
-        Dotted scenario key at fault, e.g. ``"trim.mode"``.
-    problem : str
-        What went wrong.
-    """
-
-    def __init__(self, key: str, problem: str) -> None:
-        super().__init__(f"{key}: {problem}")
-        self.key = key
-        self.problem = problem
+class FlightSetupError(SetupError):
+    """The aircraft could not be set up as the scenario asks (bad input, exit code 2)."""
 
 
 class JSBSimFlight:

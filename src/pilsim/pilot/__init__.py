@@ -1,12 +1,17 @@
-"""Pilots: scripted inputs (more kinds plug in here)."""
+"""Pilots: scripted inputs, the synthetic compensatory pilot, joystick-log replay, live MAVLink."""
 
+from pilsim.pilot.live import LiveMavlinkPilot
+from pilsim.pilot.replay import JoystickTrace, ReplayPilot, read_joystick_log
 from pilsim.pilot.scripted import ScriptedPilot
+from pilsim.pilot.synthetic import SyntheticPilot
+from pilsim.pilot.task_metrics import bank_task_metrics
 
-__all__ = ["ScriptedPilot", "make_pilot"]
-
-
-def make_pilot(config):
-    """Build the pilot block the ``[pilot]`` table describes."""
-    if config.kind == "scripted":
-        return ScriptedPilot(config)
-    raise ValueError(f"unknown pilot kind {config.kind!r}")
+__all__ = [
+    "JoystickTrace",
+    "LiveMavlinkPilot",
+    "ReplayPilot",
+    "ScriptedPilot",
+    "SyntheticPilot",
+    "bank_task_metrics",
+    "read_joystick_log",
+]

@@ -94,7 +94,21 @@ CONTROLS = Topic(
     ),
 )
 
-ALL_TOPICS: tuple[Topic, ...] = (AIRCRAFT_STATE, CONTROLS)
+LIVE_INPUT = Topic(
+    name="/pilot/live",
+    schema_name="pilsim.LiveInput",
+    schema=_object(
+        "State of the live MAVLink joystick link",
+        {
+            "connected": {"type": "boolean", "description": "Packets arrive within the timeout"},
+            "packets": {"type": "integer", "description": "Control packets received so far"},
+            "malformed": {"type": "integer", "description": "Packets that failed to parse so far"},
+            "fallbacks": {"type": "integer", "description": "Times the controls fell back to neutral"},
+        },
+    ),
+)
+
+ALL_TOPICS: tuple[Topic, ...] = (AIRCRAFT_STATE, CONTROLS, LIVE_INPUT)
 
 
 def aircraft_state_message(motion: AircraftMotion) -> dict[str, Any]:
@@ -127,4 +141,14 @@ def controls_message(controls: Controls, command: dict[str, float]) -> dict[str,
             "throttle": controls.throttle,
         },
         "command": command,
+    }
+
+
+def live_input_message(pilot: Any) -> dict[str, Any]:
+    """Message of :data:`LIVE_INPUT` for one frame (``pilot`` is a LiveMavlinkPilot)."""
+    return {
+        "connected": pilot.connected,
+        "packets": pilot.packets,
+        "malformed": pilot.malformed,
+        "fallbacks": pilot.fallbacks,
     }

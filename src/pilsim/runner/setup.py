@@ -9,10 +9,13 @@ from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import IO
 
+import numpy as np
+
 from pilsim import __version__
-from pilsim.flight import FlightSetupError, JSBSimFlight, resolve_aircraft, shipped_aircraft
+from pilsim.errors import SetupError
+from pilsim.flight import JSBSimFlight, resolve_aircraft, shipped_aircraft
 from pilsim.flight.catalog import AircraftSource
-from pilsim.pilot import make_pilot
+from pilsim.pilot import LiveMavlinkPilot, ReplayPilot, ScriptedPilot, SyntheticPilot, read_joystick_log
 from pilsim.record.writer import McapRecorder
 from pilsim.runner.frame import Stage
 from pilsim.runner.loop import RunResult, run_loop
@@ -64,12 +67,38 @@ class PreparedRun:
             stage.close()
 
 
-def prepare_run(scenario: Scenario, scenario_path: Path) -> PreparedRun:
+def block_seed(seed: int, block: str) -> int:
+    """Seed of one block's random stream, derived from the run seed and the block's name.
+
+    Each block has its own stream, so adding noise to one block never changes another's.
+    """
+    entropy = [seed, *block.encode()]
+    return int(np.random.SeedSequence(entropy).generate_state(1)[0])
+
+
+def make_pilot(scenario: Scenario, scenario_path: Path, flight: JSBSimFlight, *, realtime: bool):
+    """Build the pilot block the ``[pilot]`` table describes (raises :class:`SetupError`)."""
+    config = scenario.pilot
+    if config.kind == "scripted":
+        return ScriptedPilot(config)
+    if config.kind == "synthetic":
+        seed = block_seed(scenario.simulation.seed, "pilot")
+        return SyntheticPilot(config, scenario.simulation.dt_s, seed, flight.motion())
+    if config.kind == "replay":
+        trace = read_joystick_log((scenario_path.parent / config.file), config)
+        return ReplayPilot(config, trace)
+    if not realtime:
+        raise SetupError("pilot.kind", "live joystick input needs a --realtime run")
+    return LiveMavlinkPilot(config)
+
+
+def prepare_run(scenario: Scenario, scenario_path: Path, *, realtime: bool = False) -> PreparedRun:
     """Build the stages of ``scenario``; every set-up failure is a :class:`ConfigError`.
 
     Nothing is written to disk here, so a run that never starts leaves nothing behind.
     """
     source = find_aircraft(scenario, scenario_path)
+    stages: list[Stage] = []
     try:
         flight = JSBSimFlight(
             source=source,
@@ -79,10 +108,18 @@ def prepare_run(scenario: Scenario, scenario_path: Path) -> PreparedRun:
             dt_s=scenario.simulation.dt_s,
             seed=scenario.simulation.seed,
         )
-    except FlightSetupError as exc:
+        flight_stage = FlightStage(flight, scenario.envelope, recovery_band_deg=_recovery_band_deg(scenario))
+        stages.append(flight_stage)
+        stages.insert(0, PilotStage(make_pilot(scenario, scenario_path, flight, realtime=realtime)))
+    except SetupError as exc:
+        for stage in stages:
+            stage.close()
         raise ConfigError(f"{scenario_path}: {exc.key}: {exc.problem}") from None
-    stages: list[Stage] = [PilotStage(make_pilot(scenario.pilot)), FlightStage(flight, scenario.envelope)]
     return PreparedRun(scenario=scenario, stages=stages)
+
+
+def _recovery_band_deg(scenario: Scenario) -> float:
+    return getattr(scenario.pilot, "recovery_bank_deg", 5.0)
 
 
 def package_versions() -> dict[str, str]:

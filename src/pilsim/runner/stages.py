@@ -10,6 +10,7 @@ import numpy as np
 
 from pilsim.errors import SimulationDiverged
 from pilsim.flight import JSBSimFlight
+from pilsim.pilot import LiveMavlinkPilot, bank_task_metrics
 from pilsim.record import topics
 from pilsim.runner.frame import Frame
 from pilsim.scenario.flight import EnvelopeConfig
@@ -17,25 +18,32 @@ from pilsim.units import FT_TO_M, KT_TO_MPS, RAD_TO_DEG
 
 
 class PilotStage:
-    """Asks the pilot for the controls of the frame."""
+    """Asks the pilot for the controls of the frame (from what it saw in the last frame)."""
 
     name = "pilot"
-    topics = ()
 
     def __init__(self, pilot: Any) -> None:
         self.pilot = pilot
+        self._live = isinstance(pilot, LiveMavlinkPilot)
+        self.topics = (topics.LIVE_INPUT,) if self._live else ()
 
     def step(self, frame: Frame) -> None:
         frame.controls = self.pilot.step(frame.time_s, frame)
 
     def messages(self, frame: Frame) -> Iterable[tuple[str, dict[str, Any]]]:
-        return ()
+        if self._live:
+            yield topics.LIVE_INPUT.name, topics.live_input_message(self.pilot)
 
     def metrics(self) -> dict[str, Any]:
-        return {}
+        figures: dict[str, Any] = {"kind": type(self.pilot).__name__}
+        if self._live:
+            figures.update(packets=self.pilot.packets, malformed=self.pilot.malformed, fallbacks=self.pilot.fallbacks)
+        return figures
 
     def close(self) -> None:
-        pass
+        close = getattr(self.pilot, "close", None)
+        if close is not None:
+            close()
 
 
 class FlightStage:
@@ -52,21 +60,24 @@ class FlightStage:
     name = "flight"
     topics = (topics.AIRCRAFT_STATE, topics.CONTROLS)
 
-    def __init__(self, flight: JSBSimFlight, envelope: EnvelopeConfig) -> None:
+    def __init__(self, flight: JSBSimFlight, envelope: EnvelopeConfig, *, recovery_band_deg: float = 5.0) -> None:
         self.flight = flight
+        self._recovery_band_rad = math.radians(recovery_band_deg)
+        self._history: list[tuple[float, float, float, float]] = []
         self._min_agl_m = envelope.min_altitude_agl_ft * FT_TO_M
         self._cas_range_mps = (
             envelope.min_calibrated_airspeed_kt * KT_TO_MPS,
             envelope.max_calibrated_airspeed_kt * KT_TO_MPS,
         )
         self._max_alpha_rad = math.radians(envelope.max_abs_alpha_deg)
-        self._max_abs_bank_rad = 0.0
 
     def step(self, frame: Frame) -> None:
         motion = self.flight.step(frame.controls, frame.loads)
         frame.motion = motion
         self._check(motion)
-        self._max_abs_bank_rad = max(self._max_abs_bank_rad, abs(float(motion.attitude_rad[0])))
+        self._history.append(
+            (motion.time_s, float(motion.attitude_rad[0]), float(motion.omega_body_radps[0]), frame.controls.aileron)
+        )
 
     def _check(self, motion: Any) -> None:
         state = np.concatenate(
@@ -91,7 +102,10 @@ class FlightStage:
         yield topics.CONTROLS.name, topics.controls_message(frame.controls, self.flight.control_positions())
 
     def metrics(self) -> dict[str, Any]:
-        return {"max_abs_bank_deg": self._max_abs_bank_rad * RAD_TO_DEG}
+        if not self._history:
+            return {}
+        time_s, bank, rate, aileron = np.array(self._history).T
+        return {"task": bank_task_metrics(time_s, bank, rate, aileron, recovery_band_rad=self._recovery_band_rad)}
 
     def close(self) -> None:
         self.flight.close()

@@ -153,6 +153,8 @@ def _dotted_key(loc: tuple, data: Any) -> str:
             parts.append(f"[{item}]")
             node = node[item] if isinstance(node, list) and item < len(node) else None
             continue
+        if item == "[key]":
+            continue  # pydantic marks a bad dict key this way; the key itself is already named
         if isinstance(node, dict) and item not in node and (index < last or item in node.values()):
             continue  # a union tag pydantic adds to the location, not a key the user wrote
         parts.append(("." if parts else "") + str(item))

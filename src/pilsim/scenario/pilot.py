@@ -97,6 +97,162 @@ class ScriptedPilotConfig(ConfigModel):
     inputs: tuple[ScriptedSignal, ...] = Field((), description="Signals, summed per control ([[pilot.inputs]]).")
 
 
+class ChannelConfig(ConfigModel):
+    r"""One compensatory loop of the synthetic pilot (precision model, McRuer & Krendel, AGARDograph 188).
+
+    .. math::
+        Y_p(s) = K_p \, e^{-\tau s} \frac{T_L s + 1}{T_I s + 1}
+                 \frac{1}{(T_N s + 1)(s^2/\omega_N^2 + 2\zeta_N s/\omega_N + 1)}
+
+    The input is the error ``target - state`` (rad), minus ``motion_feedback_s`` times the
+    perceived simulator rate (rad/s) when motion feedback is on; the output is a normalised
+    control deflection, plus seeded remnant.
+    """
+
+    enabled: bool = Field(True, description="Whether the pilot closes this loop.")
+    gain: float = Field(description="K_p: control deflection per rad of error (sign included).")
+    lead_s: float = Field(0.5, ge=0.0, le=10.0, description="T_L, lead time constant, s.")
+    lag_s: float = Field(0.05, ge=0.0, le=10.0, description="T_I, lag time constant, s.")
+    delay_s: float = Field(0.2, ge=0.0, le=1.0, description="tau, effective time delay, s (ref. 0.1-0.2 s).")
+    neuromuscular_lag_s: float = Field(0.1, ge=0.0, le=1.0, description="T_N, neuromuscular lag, s (ref. ~0.1 s).")
+    neuromuscular_frequency_radps: float = Field(12.0, gt=0.0, le=100.0, description="omega_N, rad/s (ref. 10-16 rad/s).")
+    neuromuscular_damping: float = Field(0.3, gt=0.0, le=2.0, description="zeta_N of the neuromuscular mode.")
+    remnant_std: float = Field(0.0, ge=0.0, le=0.5, description="Standard deviation of the remnant, normalised deflection.")
+    remnant_bandwidth_hz: float = Field(1.0, gt=0.0, le=20.0, description="First-order bandwidth of the remnant noise, Hz.")
+    motion_feedback_s: float = Field(
+        0.0, ge=0.0, le=5.0,
+        description="Weight of the perceived simulator rate in the error, s (0: no motion feedback).",
+    )
+
+
+class RollChannelConfig(ChannelConfig):
+    """``[pilot.roll]``: bank-angle hold with aileron (wings level by default)."""
+
+    gain: float = Field(2.0, description="K_p, aileron per rad of bank error (positive: aileron rolls right).")
+    target_bank_deg: float = Field(0.0, ge=-60.0, le=60.0, description="Bank angle held, deg.")
+
+
+class PitchMode(str, Enum):
+    """What the elevator loop holds."""
+
+    ATTITUDE = "attitude"
+    ALTITUDE = "altitude"
+
+
+class PitchChannelConfig(ChannelConfig):
+    """``[pilot.pitch]``: pitch-attitude hold (trim attitude) or altitude hold with elevator."""
+
+    gain: float = Field(-2.0, description="K_p, elevator per rad of pitch error (negative: elevator pitches down).")
+    mode: PitchMode = Field(PitchMode.ATTITUDE, description="attitude or altitude.")
+    altitude_gain_radpm: float = Field(
+        0.002, ge=0.0, le=0.05, description="Altitude mode: pitch target per m of altitude error, rad/m."
+    )
+
+
+class YawMode(str, Enum):
+    """What the rudder loop holds."""
+
+    DAMPER = "damper"
+    HEADING = "heading"
+
+
+class YawChannelConfig(ChannelConfig):
+    """``[pilot.yaw]``: yaw damping (yaw rate to zero) or heading hold with rudder."""
+
+    gain: float = Field(-1.0, description="K_p, rudder per rad (damper: per rad/s) of error (negative: rudder yaws left).")
+    mode: YawMode = Field(YawMode.DAMPER, description="damper or heading.")
+    lead_s: float = Field(0.0, ge=0.0, le=10.0, description="T_L, lead time constant, s.")
+
+
+class SyntheticPilotConfig(ConfigModel):
+    """``[pilot]`` with ``kind = "synthetic"``: a compensatory multi-axis pilot."""
+
+    kind: Literal["synthetic"]
+    roll: RollChannelConfig = RollChannelConfig()
+    pitch: PitchChannelConfig = PitchChannelConfig()
+    yaw: YawChannelConfig = YawChannelConfig()
+    recovery_bank_deg: float = Field(
+        5.0, gt=0.0, le=45.0,
+        description="Task metric: bank within this band counts as recovered, deg.",
+    )
+
+
+class AxisMapping(ConfigModel):
+    """How one joystick field becomes a normalised control input.
+
+    ``u = sign * deadband((raw - center) / half_range)``, clipped to -1..1; the deadband removes
+    ``|x| < deadband`` and rescales the rest so that full deflection stays 1.
+    """
+
+    field: str = Field(min_length=1, description="Message field or CSV column.")
+    center: float = Field(0.0, description="Raw value at neutral.")
+    half_range: float = Field(1000.0, gt=0.0, description="Raw distance from neutral to full deflection.")
+    sign: float = Field(1.0, description="+1 or -1.")
+    deadband: float = Field(0.0, ge=0.0, lt=1.0, description="Normalised deadband around neutral.")
+
+    @model_validator(mode="after")
+    def _unit_sign(self) -> "AxisMapping":
+        if self.sign not in (1.0, -1.0):
+            raise ValueError("sign must be 1 or -1")
+        return self
+
+
+class JoystickMessage(str, Enum):
+    """MAVLink message that carries the stick."""
+
+    MANUAL_CONTROL = "manual_control"
+    RC_CHANNELS = "rc_channels"
+
+
+def _default_mapping(message: JoystickMessage) -> dict[str, AxisMapping]:
+    if message is JoystickMessage.MANUAL_CONTROL:
+        # MANUAL_CONTROL: x pitch (forward +), y roll (right +), r yaw (right +), -1000..1000.
+        return {
+            "aileron": AxisMapping(field="y"),
+            "elevator": AxisMapping(field="x"),
+            "rudder": AxisMapping(field="r", sign=-1.0),
+        }
+    # RC_CHANNELS: PWM 1000-2000 us, channels 1 roll, 2 pitch, 4 yaw (AETR).
+    return {
+        "aileron": AxisMapping(field="chan1_raw", center=1500.0, half_range=500.0),
+        "elevator": AxisMapping(field="chan2_raw", center=1500.0, half_range=500.0),
+        "rudder": AxisMapping(field="chan4_raw", center=1500.0, half_range=500.0, sign=-1.0),
+    }
+
+
+class _JoystickConfig(ConfigModel):
+    message: JoystickMessage = Field(JoystickMessage.MANUAL_CONTROL, description="manual_control or rc_channels.")
+    mapping: dict[Control, AxisMapping] | None = Field(
+        None,
+        description="Per control (aileron, elevator, rudder, throttle) its mapping; default: the "
+        "message's usual axes (MANUAL_CONTROL y/x/-r, RC channels 1/2/-4).",
+    )
+
+    def resolved_mapping(self) -> dict[Control, AxisMapping]:
+        """The mapping in force (the default for the message when none is given)."""
+        if self.mapping is not None:
+            return dict(self.mapping)
+        return {Control(k): v for k, v in _default_mapping(self.message).items()}
+
+
+class ReplayPilotConfig(_JoystickConfig):
+    """``[pilot]`` with ``kind = "replay"``: a recorded joystick log drives the controls."""
+
+    kind: Literal["replay"]
+    file: str = Field(min_length=1, description="MAVLink .tlog or .csv file, relative to the scenario file.")
+    time_offset_s: float = Field(0.0, description="Log time (from its first sample) at simulation time 0, s.")
+    csv_time_column: str = Field("time_s", min_length=1, description="CSV: the column holding time in s.")
+
+
+class LivePilotConfig(_JoystickConfig):
+    """``[pilot]`` with ``kind = "live"``: MAVLink MANUAL_CONTROL over UDP (``--realtime`` runs)."""
+
+    kind: Literal["live"]
+    host: str = Field("127.0.0.1", min_length=1, description="Address to listen on (loopback by default).")
+    port: int = Field(14550, ge=1, le=65535, description="UDP port.")
+    timeout_s: float = Field(0.5, gt=0.0, le=60.0, description="Silence after which the controls fall back to neutral, s.")
+
+
 def _pilot_kind(value: object) -> str:
     # ``kind`` may be omitted: a pilot table without it is scripted.
     if isinstance(value, dict):
@@ -105,6 +261,11 @@ def _pilot_kind(value: object) -> str:
 
 
 PilotConfig = Annotated[
-    Union[Annotated[ScriptedPilotConfig, Tag("scripted")]],
+    Union[
+        Annotated[ScriptedPilotConfig, Tag("scripted")],
+        Annotated[SyntheticPilotConfig, Tag("synthetic")],
+        Annotated[ReplayPilotConfig, Tag("replay")],
+        Annotated[LivePilotConfig, Tag("live")],
+    ],
     Discriminator(_pilot_kind),
 ]

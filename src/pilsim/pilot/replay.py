@@ -1,0 +1,144 @@
+"""Replay of recorded joystick logs: MAVLink ``.tlog`` (pymavlink) or CSV."""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pilsim.errors import SetupError
+from pilsim.pilot.mapping import map_axis
+from pilsim.scenario.pilot import Control, JoystickMessage, ReplayPilotConfig
+from pilsim.signals import Controls
+
+# MANUAL_CONTROL marks an axis it does not send with INT16_MAX.
+_INVALID_AXIS = 32767
+_MAVLINK_TYPE = {JoystickMessage.MANUAL_CONTROL: "MANUAL_CONTROL", JoystickMessage.RC_CHANNELS: "RC_CHANNELS"}
+
+
+@dataclass(frozen=True)
+class JoystickTrace:
+    """Control inputs of a joystick log, on the log's own time base.
+
+    Attributes
+    ----------
+    time_s : ndarray, shape (N,)
+        Increasing time from the first sample.
+    inputs : dict
+        Per mapped control, normalised inputs (N,).
+    """
+
+    time_s: np.ndarray
+    inputs: dict[Control, np.ndarray]
+
+
+def read_tlog(path: Path, config: ReplayPilotConfig) -> JoystickTrace:
+    """Read MANUAL_CONTROL or RC_CHANNELS messages of a MAVLink telemetry log.
+
+    Raises
+    ------
+    SetupError
+        Unreadable file, or no message of the configured type, or a mapped field missing.
+    """
+    from pymavlink import mavutil
+
+    wanted = _MAVLINK_TYPE[config.message]
+    mapping = config.resolved_mapping()
+    try:
+        connection = mavutil.mavlink_connection(str(path), notimestamps=False)
+    except (OSError, ValueError) as exc:
+        raise SetupError("pilot.file", f"{path}: cannot read MAVLink log: {exc}") from None
+    times: list[float] = []
+    raw: dict[Control, list[float]] = {c: [] for c in mapping}
+    try:
+        while True:
+            message = connection.recv_match(type=[wanted], blocking=False)
+            if message is None:
+                break
+            values = message.to_dict()
+            for control, axis in mapping.items():
+                if axis.field not in values:
+                    raise SetupError(f"pilot.mapping.{control.value}.field", f"{path}: {wanted} has no field {axis.field!r}")
+                value = float(values[axis.field])
+                if config.message is JoystickMessage.MANUAL_CONTROL and value == _INVALID_AXIS:
+                    value = raw[control][-1] if raw[control] else axis.center
+                raw[control].append(value)
+            times.append(float(message._timestamp))
+    finally:
+        connection.close()
+    if not times:
+        raise SetupError("pilot.file", f"{path}: no {wanted} messages in the log")
+    return _trace(np.asarray(times), raw, mapping, path)
+
+
+def read_csv(path: Path, config: ReplayPilotConfig) -> JoystickTrace:
+    """Read a CSV joystick log with a header row: a time column and one column per mapped field."""
+    mapping = config.resolved_mapping()
+    try:
+        with path.open(newline="") as stream:
+            rows = list(csv.DictReader(stream))
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise SetupError("pilot.file", f"{path}: cannot read CSV: {exc}") from None
+    if not rows:
+        raise SetupError("pilot.file", f"{path}: CSV has no data rows")
+    header = set(rows[0])
+    if config.csv_time_column not in header:
+        raise SetupError("pilot.csv_time_column", f"{path}: no column {config.csv_time_column!r}")
+    for control, axis in mapping.items():
+        if axis.field not in header:
+            raise SetupError(f"pilot.mapping.{control.value}.field", f"{path}: no column {axis.field!r}")
+    try:
+        times = np.array([float(r[config.csv_time_column]) for r in rows])
+        raw = {c: [float(r[a.field]) for r in rows] for c, a in mapping.items()}
+    except (TypeError, ValueError) as exc:
+        raise SetupError("pilot.file", f"{path}: non-numeric value: {exc}") from None
+    return _trace(times, raw, mapping, path)
+
+
+def _trace(times: np.ndarray, raw: dict, mapping: dict, path: Path) -> JoystickTrace:
+    if np.any(np.diff(times) < 0.0):
+        raise SetupError("pilot.file", f"{path}: time goes backwards")
+    return JoystickTrace(
+        time_s=times - times[0],
+        inputs={c: map_axis(np.asarray(v, dtype=float), mapping[c]) for c, v in raw.items()},
+    )
+
+
+def read_joystick_log(path: Path, config: ReplayPilotConfig) -> JoystickTrace:
+    """Read a ``.tlog`` or ``.csv`` joystick log, by its suffix."""
+    if not path.is_file():
+        raise SetupError("pilot.file", f"{path}: file not found")
+    suffix = path.suffix.lower()
+    if suffix == ".csv":
+        return read_csv(path, config)
+    if suffix in (".tlog", ".mavlink", ".bin"):
+        return read_tlog(path, config)
+    raise SetupError("pilot.file", f"{path}: unknown log type {suffix!r} (expected .tlog or .csv)")
+
+
+class ReplayPilot:
+    """Controls interpolated from a joystick log at simulation time.
+
+    Simulation time ``t`` reads the log at ``t + time_offset_s``; before the first and after the
+    last sample the end values are held.
+
+    Parameters
+    ----------
+    config : ReplayPilotConfig
+    trace : JoystickTrace
+    """
+
+    def __init__(self, config: ReplayPilotConfig, trace: JoystickTrace) -> None:
+        self.config = config
+        self.trace = trace
+
+    def reset(self) -> None:
+        """Nothing to reset: replay is a function of time."""
+
+    def step(self, time_s: float, frame: object = None) -> Controls:
+        """Controls at ``time_s``."""
+        t = time_s + self.config.time_offset_s
+        values = {c.value: float(np.interp(t, self.trace.time_s, v)) for c, v in self.trace.inputs.items()}
+        return Controls(**values)
