@@ -26,10 +26,10 @@ def precision_model_tf(config: ChannelConfig) -> tuple[np.ndarray, np.ndarray]:
         Polynomial coefficients, highest power first.
     """
     wn = config.neuromuscular_frequency_radps
-    num = config.gain * np.array([config.lead_s, 1.0])
+    num = config.gain * (np.array([config.lead_s, 1.0]) if config.lead_s > 0.0 else np.array([1.0]))
     den = np.polymul([config.lag_s, 1.0], [config.neuromuscular_lag_s, 1.0])
     den = np.polymul(den, [1.0 / wn**2, 2.0 * config.neuromuscular_damping / wn, 1.0])
-    return np.trim_zeros(num, "f") if num[0] == 0.0 else num, den
+    return num, den
 
 
 class PrecisionPilotChannel:
@@ -51,7 +51,10 @@ class PrecisionPilotChannel:
     def __init__(self, config: ChannelConfig, dt_s: float, rng: np.random.Generator) -> None:
         self.config = config
         num, den = precision_model_tf(config)
-        a, b, c, d, _ = signal.cont2discrete(signal.tf2ss(num, den), dt_s, method="zoh")
+        if config.gain == 0.0:  # a pure-remnant channel: tf2ss needs a non-zero numerator
+            a, b, c, d = np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1))
+        else:
+            a, b, c, d, _ = signal.cont2discrete(signal.tf2ss(num, den), dt_s, method="zoh")
         self._a, self._b, self._c, self._d = a, b[:, 0], c[0], float(d[0, 0])
         self._delay_frames = int(round(config.delay_s / dt_s))
         self._rng = rng
