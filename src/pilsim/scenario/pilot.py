@@ -129,6 +129,7 @@ class RollChannelConfig(ChannelConfig):
     """``[pilot.roll]``: bank-angle hold with aileron (wings level by default)."""
 
     gain: float = Field(2.0, description="K_p, aileron per rad of bank error (positive: aileron rolls right).")
+    lead_s: float = Field(1.0, ge=0.0, le=10.0, description="T_L, lead time constant, s (roll needs lead: K/s^2-like plant).")
     target_bank_deg: float = Field(0.0, ge=-60.0, le=60.0, description="Bank angle held, deg.")
 
 
