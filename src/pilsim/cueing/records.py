@@ -1,0 +1,110 @@
+"""Data passed into and out of :class:`pilsim.cueing.MotionCueing`, and its explicit state."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pilsim.signals import PlatformCommand
+
+__all__ = ["CueingOutput", "CueingState", "CueingTrace", "DirectInputs"]
+
+
+@dataclass(frozen=True, slots=True)
+class DirectInputs:
+    """Direct channels of one frame (paper §2.3); ``None`` means zero.
+
+    Attributes
+    ----------
+    acceleration_body_mps2 : array_like, shape (3,), optional
+        Added to the cockpit specific force before scaling.
+    omega_body_radps : array_like, shape (3,), optional
+        Added to the body rates before scaling.
+    pose : array_like, shape (6,), optional
+        Direct cabin position command (m, rad), bypasses the algorithm and is added to the output
+        pose (taxi bumps, platform identification).
+    pose_velocity, pose_acceleration : array_like, shape (6,), optional
+        Derivatives of ``pose``; by backward differences of the frames when not given.
+    """
+
+    acceleration_body_mps2: np.ndarray | None = None
+    omega_body_radps: np.ndarray | None = None
+    pose: np.ndarray | None = None
+    pose_velocity: np.ndarray | None = None
+    pose_acceleration: np.ndarray | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class CueingOutput:
+    """Result of one frame.
+
+    Attributes
+    ----------
+    command : PlatformCommand
+        Pose, velocity, acceleration (6,) in the platform inertial frame, direct pose included.
+    f_cockpit_body_mps2 : ndarray, shape (3,)
+        Cockpit specific force (Eq. 1 or 2), body axes, before the direct channel.
+    tilt_rad : ndarray, shape (2,)
+        Tilt-coordination angles (roll φ, pitch θ).
+    gain_ka : ndarray, shape (3,)
+        Adaptive gains used in this frame (1.0 where adaptation is off).
+    a_inertial_mps2 : ndarray, shape (3,)
+        High-pass input of the translational channels, a = R·f + g, platform inertial frame.
+    euler_rate_in_radps : ndarray, shape (3,)
+        High-pass input of the angular channels (Euler rates).
+    """
+
+    command: PlatformCommand
+    f_cockpit_body_mps2: np.ndarray
+    tilt_rad: np.ndarray
+    gain_ka: np.ndarray
+    a_inertial_mps2: np.ndarray
+    euler_rate_in_radps: np.ndarray
+
+
+@dataclass(frozen=True)
+class CueingTrace:
+    """Result of :meth:`MotionCueing.run`; rows are frames, names as in :class:`CueingOutput`."""
+
+    time_s: np.ndarray
+    pose: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    tilt_rad: np.ndarray
+    gain_ka: np.ndarray
+    a_inertial_mps2: np.ndarray
+    euler_rate_in_radps: np.ndarray
+
+
+@dataclass
+class CueingState:
+    """Explicit state of the algorithm between frames (SI, Python floats for the scalar parts).
+
+    ``attitude_rad`` and ``angular_velocity_radps`` are the cueing part of the platform motion
+    (high-pass + tilt, without the direct pose): the frame transformation uses that attitude.
+    """
+
+    filter_state: np.ndarray
+    gain_ka: list[float] = field(default_factory=lambda: [1.0, 1.0, 1.0])
+    tilt_rad: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    attitude_rad: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    angular_velocity_radps: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    direct_pose: list[float] = field(default_factory=lambda: [0.0] * 6)
+    direct_velocity: list[float] = field(default_factory=lambda: [0.0] * 6)
+    direct_active: bool = False
+    frames: int = 0
+
+    def copy(self) -> CueingState:
+        """Independent copy (for snapshots and tests)."""
+        return CueingState(
+            filter_state=self.filter_state.copy(),
+            gain_ka=list(self.gain_ka),
+            tilt_rad=list(self.tilt_rad),
+            attitude_rad=list(self.attitude_rad),
+            angular_velocity_radps=list(self.angular_velocity_radps),
+            direct_pose=list(self.direct_pose),
+            direct_velocity=list(self.direct_velocity),
+            direct_active=self.direct_active,
+            frames=self.frames,
+        )

@@ -1,0 +1,352 @@
+"""The ``[cueing]`` table: motion cueing algorithm (MCA) settings.
+
+Keys carry their unit (``*_deg``, ``*_degps``, ``*_hz``, ``*_mps2``); the models offer SI properties
+(``*_rad``, ``*_radps``) for use inside :mod:`pilsim.cueing`. Structure of the algorithm and the
+defaults follow Fucke & Luckner (reference paper ``seed/000_b4a5f5a88503978d.txt``) §2.2-2.3 and §4.3:
+
+* per channel (surge, sway, heave; roll, pitch, yaw): scaling gain, limiter, high-pass washout
+  filter of Eq. 3 form ``K s^n / (s^n + a_{n-1} s^{n-1} + ... + a_0)``;
+* tilt coordination for surge and sway (low-pass, rate limited below the rotational perception
+  thresholds of §2.1);
+* optional hybrid adaptive gain of the linear high-pass filters (Eq. 3-5).
+
+Example
+-------
+.. code-block:: toml
+
+    [cueing]
+    cockpit_force_model = "full"
+
+    [cueing.sway.highpass]          # paper §4.3, modified filter
+    gain = 2.8
+    coefficients = [23.31, 144.03, 32.0]
+
+    [cueing.roll.highpass]          # the same kind of filter given by break frequencies
+    order = 3
+    break_frequency_hz = 0.2
+    damping = 1.0
+    first_order_break_frequency_hz = 0.03
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Literal
+
+from pydantic import Field, ValidationInfo, field_validator, model_validator
+
+from pilsim.scenario.base import ConfigModel
+from pilsim.units import DEG_TO_RAD, G0_MPS2
+
+__all__ = [
+    "AdaptiveGainConfig",
+    "AngularChannelConfig",
+    "AngularHighPassConfig",
+    "CueingConfig",
+    "HeaveChannelConfig",
+    "HighPassConfig",
+    "LinearChannelConfig",
+    "LinearHighPassConfig",
+    "TiltConfig",
+]
+
+_BREAK_FORM_KEYS = ("break_frequency_hz", "damping", "first_order_break_frequency_hz")
+
+
+class HighPassConfig(ConfigModel):
+    """High-pass washout filter of paper Eq. 3 form.
+
+    .. math::
+
+        H(s) = K \\frac{s^n}{s^n + a_{n-1} s^{n-1} + \\dots + a_0}, \\qquad n \\in \\{1, 2, 3\\}
+
+    Give the denominator either directly (``coefficients``) or by break frequencies:
+    ``s + ω_b`` (n = 1), ``s² + 2ζω_b s + ω_b²`` (n = 2), ``(s² + 2ζω_b s + ω_b²)(s + ω_1)``
+    (n = 3, a second-order section times a first-order section). Keys of the form that is not used
+    are left out (they resolve to ``None``); giving them is an error. The class defaults are the
+    paper's §4.3 sway filter ``s³/(s³ + 6s² + 10s + 2)``.
+    """
+
+    order: int = Field(3, ge=1, le=3, description="Filter order n, 1-3.")
+    gain: float = Field(1.0, ge=0.0, description="Filter gain K (dimensionless).")
+    coefficients: tuple[float, ...] | None = Field(
+        (6.0, 10.0, 2.0),
+        description="Denominator coefficients (a_{n-1}, ..., a_0) in rad/s, (rad/s)^2, (rad/s)^3; "
+        "all > 0 and Hurwitz-stable.",
+    )
+    break_frequency_hz: float | None = Field(
+        None, gt=0.0, description="Break frequency ω_b/2π of the first- or second-order section, Hz."
+    )
+    damping: float | None = Field(
+        None, gt=0.0, description="Damping ratio ζ of the second-order section (order >= 2), 1."
+    )
+    first_order_break_frequency_hz: float | None = Field(
+        None, gt=0.0, description="Break frequency ω_1/2π of the first-order section (order 3), Hz."
+    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _drop_unused_defaults(cls, data: Any) -> Any:
+        # A table gives one form; the class defaults of the other form (and of sections the
+        # chosen order does not have) must not then count as "given".
+        if not isinstance(data, dict):
+            return data
+        data = dict(data)
+        if isinstance(data.get("coefficients"), list):
+            # Returning from a "before" validator puts pydantic in Python-input rules, where a
+            # strict tuple field refuses a list; a TOML/JSON array must still fill it.
+            data["coefficients"] = tuple(data["coefficients"])
+        if data.get("break_frequency_hz") is not None and "coefficients" not in data:
+            data["coefficients"] = None
+        if data.get("coefficients") is not None:
+            for key in _BREAK_FORM_KEYS:
+                data.setdefault(key, None)
+        order = data.get("order", cls.model_fields["order"].default)
+        if isinstance(order, int) and order != 3:
+            data.setdefault("first_order_break_frequency_hz", None)
+        if isinstance(order, int) and order == 1:
+            data.setdefault("damping", None)
+        return data
+
+    @field_validator("coefficients")
+    @classmethod
+    def _check_coefficients(cls, value: tuple[float, ...] | None, info: ValidationInfo):
+        if value is None:
+            return value
+        order = info.data.get("order")
+        if order is not None and len(value) != order:
+            raise ValueError(
+                f"order {order} needs {order} coefficients (a_{order - 1}, ..., a_0), got {len(value)} "
+                "(give coefficients or break_frequency_hz that fit the order)"
+            )
+        if not all(math.isfinite(a) and a > 0.0 for a in value):
+            raise ValueError(f"all coefficients must be finite and > 0 for a stable filter, got {value}")
+        if len(value) == 3 and not value[0] * value[1] > value[2]:
+            raise ValueError(
+                f"unstable filter: Hurwitz condition a_2*a_1 > a_0 fails for {value} "
+                f"({value[0] * value[1]:g} <= {value[2]:g})"
+            )
+        return value
+
+    @field_validator("break_frequency_hz")
+    @classmethod
+    def _check_one_form(cls, value: float | None, info: ValidationInfo):
+        if "coefficients" not in info.data:
+            return value  # coefficients already failed; that error names its own field
+        has_coefficients = info.data["coefficients"] is not None
+        if has_coefficients and value is not None:
+            raise ValueError("give either coefficients or break_frequency_hz, not both")
+        if not has_coefficients and value is None:
+            raise ValueError("give coefficients or break_frequency_hz")
+        return value
+
+    @field_validator("damping")
+    @classmethod
+    def _check_damping(cls, value: float | None, info: ValidationInfo):
+        if "coefficients" not in info.data or "break_frequency_hz" not in info.data:
+            return value  # an earlier field failed and names the problem
+        order, break_hz = info.data.get("order"), info.data.get("break_frequency_hz")
+        if value is not None and break_hz is None:
+            raise ValueError("damping is used only together with break_frequency_hz")
+        if break_hz is not None and order is not None:
+            if order >= 2 and value is None:
+                raise ValueError(f"order {order} with break_frequency_hz needs a damping ratio")
+            if order == 1 and value is not None:
+                raise ValueError("a first-order filter has no damping ratio")
+        return value
+
+    @field_validator("first_order_break_frequency_hz")
+    @classmethod
+    def _check_first_order_section(cls, value: float | None, info: ValidationInfo):
+        if "coefficients" not in info.data or "break_frequency_hz" not in info.data:
+            return value  # an earlier field failed and names the problem
+        order, break_hz = info.data.get("order"), info.data.get("break_frequency_hz")
+        if value is not None and break_hz is None:
+            raise ValueError("first_order_break_frequency_hz is used only with break_frequency_hz")
+        if break_hz is not None and order is not None:
+            if order == 3 and value is None:
+                raise ValueError("order 3 with break_frequency_hz needs first_order_break_frequency_hz")
+            if order != 3 and value is not None:
+                raise ValueError(f"order {order} has no first-order section (only order 3 has)")
+        return value
+
+    @property
+    def denominator(self) -> tuple[float, ...]:
+        """Monic denominator ``(1, a_{n-1}, ..., a_0)`` in powers of rad/s, highest power first."""
+        if self.coefficients is not None:
+            return (1.0, *map(float, self.coefficients))
+        omega = 2.0 * math.pi * float(self.break_frequency_hz)
+        if self.order == 1:
+            return (1.0, omega)
+        zeta = float(self.damping)
+        second = (1.0, 2.0 * zeta * omega, omega * omega)
+        if self.order == 2:
+            return second
+        omega_1 = 2.0 * math.pi * float(self.first_order_break_frequency_hz)
+        return (1.0, second[1] + omega_1, second[2] + second[1] * omega_1, second[2] * omega_1)
+
+
+class LinearHighPassConfig(HighPassConfig):
+    """High-pass of a translational channel; default the paper's §4.3 ``s³/(s³+6s²+10s+2)``."""
+
+
+class AngularHighPassConfig(HighPassConfig):
+    """High-pass of an angular-rate channel (third order, paper §2.3).
+
+    Default: ``(s² + 2ζω_b s + ω_b²)(s + ω_1)`` with ω_b = 2π·0.2 Hz (1.26 rad/s), ζ = 1,
+    ω_1 = 2π·0.03 Hz (0.19 rad/s): the same structure as the linear default (a critically damped
+    pair near 0.5 Hz times a slow real pole at 0.04 Hz), with lower break frequencies because the
+    filtered rate is integrated only once, so the washout needs less attenuation to keep the
+    Euler angle inside the ±28 deg roll envelope (paper TABLE 1). A sustained 5 deg/s rate step
+    peaks at 1.33 deg after 0.7 s and is back within 0.1 deg of neutral after 11 s (the linear
+    default: a 1 m/s² step peaks at 8.8 cm after 1.4 s and is back within 1 cm after 11 s).
+    """
+
+    coefficients: tuple[float, ...] | None = Field(
+        None,
+        description="Denominator coefficients (a_{n-1}, ..., a_0) in rad/s, (rad/s)^2, (rad/s)^3; "
+        "all > 0 and Hurwitz-stable.",
+    )
+    break_frequency_hz: float | None = Field(
+        0.2, gt=0.0, description="Break frequency ω_b/2π of the first- or second-order section, Hz."
+    )
+    damping: float | None = Field(
+        1.0, gt=0.0, description="Damping ratio ζ of the second-order section (order >= 2), 1."
+    )
+    first_order_break_frequency_hz: float | None = Field(
+        0.03, gt=0.0, description="Break frequency ω_1/2π of the first-order section (order 3), Hz."
+    )
+
+
+class AdaptiveGainConfig(ConfigModel):
+    """Hybrid adaptive gain K_a of a translational high-pass filter (paper Eq. 3-5).
+
+    Steepest descent of :math:`J = \\tfrac12[(a_{in}-a_{out})^2 + w_1 v_{out}^2 + w_2 p_{out}^2
+    + w_3 (K_a - K_{a0})^2]` at rate G, with :math:`0 \\le K_a \\le 1` and :math:`K_{a0} = 1`.
+    Off by default so that the linear response stays the analytic transfer function; the weights
+    are the values that reproduce the trends of paper FIG 6/7 (see ``pilsim.cueing.adaptive``):
+    the 100 s mean K_a stays within 1e-3 of 1 for harmonic inputs below the 0.01 g perception
+    threshold, is ≈ 0.92 at 1 m/s² and 0.26-0.36 at 4 m/s² for 0.3-0.5 Hz, and rises with
+    frequency above that band (≈ 0.98 at 2.9 Hz).
+    """
+
+    enabled: bool = Field(False, description="Adapt K_a on line (True) or keep K_a = 1 (False).")
+    w1_velocity_ps2: float = Field(1.0, ge=0.0, description="Weight w1 of platform velocity², 1/s².")
+    w2_position_ps4: float = Field(1.0, ge=0.0, description="Weight w2 of platform position², 1/s⁴.")
+    w3_gain_m2ps4: float = Field(
+        2.0, gt=0.0, description="Weight w3 of (K_a - K_a0)², (m/s²)² (> 0 keeps K_a -> 1 for small inputs)."
+    )
+    rate_s3pm2: float = Field(
+        0.2, gt=0.0, description="Adaptation rate G (cost-derivative gain), s³/m²."
+    )
+
+
+class LinearChannelConfig(ConfigModel):
+    """Translational channel (surge, sway): scaling, limiting, high-pass, optional adaptive gain.
+
+    The scaling and the limiter act on the specific-force increment from the 1 g reference
+    ``(0, 0, -g)`` so that level flight stays at zero whatever the gain. Default input limit:
+    0.8 g, the platform's surge/sway acceleration limit (paper TABLE 1).
+    """
+
+    scale: float = Field(1.0, ge=0.0, description="Scaling gain of the cockpit specific force, 1.")
+    limiter: Literal["none", "hard", "smooth"] = Field(
+        "hard", description="Input limiter: none, hard clip, or smooth L·tanh(x/L)."
+    )
+    limit_mps2: float = Field(
+        0.8 * G0_MPS2, gt=0.0, description="Limit L of the scaled specific force increment, m/s²."
+    )
+    highpass: LinearHighPassConfig = Field(
+        default_factory=LinearHighPassConfig, description="High-pass washout filter (Eq. 3)."
+    )
+    adaptive: AdaptiveGainConfig = Field(
+        default_factory=AdaptiveGainConfig, description="Hybrid adaptive gain (Eq. 4)."
+    )
+
+
+class HeaveChannelConfig(LinearChannelConfig):
+    """Heave channel; default input limit 1.0 g (paper TABLE 1)."""
+
+    limit_mps2: float = Field(
+        G0_MPS2, gt=0.0, description="Limit L of the scaled specific force increment, m/s²."
+    )
+
+
+class AngularChannelConfig(ConfigModel):
+    """Angular-rate channel (roll, pitch, yaw): scaling, limiting, high-pass of the Euler rate.
+
+    Default input limit 25 deg/s, the platform's angular velocity limit (paper TABLE 1).
+    """
+
+    scale: float = Field(1.0, ge=0.0, description="Scaling gain of the body angular rate, 1.")
+    limiter: Literal["none", "hard", "smooth"] = Field(
+        "hard", description="Input limiter: none, hard clip, or smooth L·tanh(x/L)."
+    )
+    limit_degps: float = Field(25.0, gt=0.0, description="Limit L of the scaled body rate, deg/s.")
+    highpass: AngularHighPassConfig = Field(
+        default_factory=AngularHighPassConfig, description="High-pass washout filter (Eq. 3 form)."
+    )
+
+    @property
+    def limit_radps(self) -> float:
+        """Limit of the scaled body rate, rad/s."""
+        return self.limit_degps * DEG_TO_RAD
+
+
+class TiltConfig(ConfigModel):
+    """Tilt coordination of surge and sway (paper §2.2, §2.3: 2nd-order low-pass, rate limiter).
+
+    Defaults: critically damped 0.2 Hz low-pass, rate limits at the rotational perception
+    thresholds of §2.1 (roll 3 deg/s, pitch 2.5 deg/s), tilt limits 20 deg (inside the ±28/±34 deg
+    roll/pitch envelope of TABLE 1, leaving room for the high-pass angular motion).
+    """
+
+    enabled: bool = Field(True, description="Use tilt coordination.")
+    lowpass_order: int = Field(2, ge=1, le=2, description="Order of the tilt low-pass, 1 or 2.")
+    break_frequency_hz: float = Field(0.2, gt=0.0, description="Low-pass break frequency, Hz.")
+    damping: float = Field(1.0, gt=0.0, description="Low-pass damping ratio (order 2), 1.")
+    roll_rate_limit_degps: float = Field(3.0, gt=0.0, description="Tilt roll-rate limit, deg/s.")
+    pitch_rate_limit_degps: float = Field(2.5, gt=0.0, description="Tilt pitch-rate limit, deg/s.")
+    roll_limit_deg: float = Field(20.0, gt=0.0, le=90.0, description="Tilt roll-angle limit, deg.")
+    pitch_limit_deg: float = Field(20.0, gt=0.0, le=90.0, description="Tilt pitch-angle limit, deg.")
+
+    @property
+    def break_frequency_radps(self) -> float:
+        """Low-pass break frequency, rad/s."""
+        return 2.0 * math.pi * self.break_frequency_hz
+
+    @property
+    def roll_rate_limit_radps(self) -> float:
+        """Tilt roll-rate limit, rad/s."""
+        return self.roll_rate_limit_degps * DEG_TO_RAD
+
+    @property
+    def pitch_rate_limit_radps(self) -> float:
+        """Tilt pitch-rate limit, rad/s."""
+        return self.pitch_rate_limit_degps * DEG_TO_RAD
+
+    @property
+    def roll_limit_rad(self) -> float:
+        """Tilt roll-angle limit, rad."""
+        return self.roll_limit_deg * DEG_TO_RAD
+
+    @property
+    def pitch_limit_rad(self) -> float:
+        """Tilt pitch-angle limit, rad."""
+        return self.pitch_limit_deg * DEG_TO_RAD
+
+
+class CueingConfig(ConfigModel):
+    """The ``[cueing]`` table: motion cueing algorithm (paper FIG 5)."""
+
+    cockpit_force_model: Literal["full", "simplified"] = Field(
+        "full",
+        description="Cockpit specific force: full paper Eq. 1 or simplified Eq. 2 (lever arm r_x only).",
+    )
+    surge: LinearChannelConfig = Field(default_factory=LinearChannelConfig, description="Surge (x).")
+    sway: LinearChannelConfig = Field(default_factory=LinearChannelConfig, description="Sway (y).")
+    heave: HeaveChannelConfig = Field(default_factory=HeaveChannelConfig, description="Heave (z).")
+    roll: AngularChannelConfig = Field(default_factory=AngularChannelConfig, description="Roll (p).")
+    pitch: AngularChannelConfig = Field(default_factory=AngularChannelConfig, description="Pitch (q).")
+    yaw: AngularChannelConfig = Field(default_factory=AngularChannelConfig, description="Yaw (r).")
+    tilt: TiltConfig = Field(default_factory=TiltConfig, description="Tilt coordination (surge, sway).")

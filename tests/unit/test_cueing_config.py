@@ -1,0 +1,118 @@
+"""[cueing] configuration: defaults, the two filter forms, and every bad-value path."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from pydantic import ValidationError
+
+from pilsim.scenario.cueing import AngularHighPassConfig, CueingConfig, LinearHighPassConfig
+
+
+def test_defaults_are_the_paper_filters():
+    cfg = CueingConfig()
+    for ch in ("surge", "sway", "heave"):
+        assert getattr(cfg, ch).highpass.denominator == (1.0, 6.0, 10.0, 2.0)  # paper §4.3
+    wb, w1 = 2 * math.pi * 0.2, 2 * math.pi * 0.03
+    expected = np.polymul([1.0, 2.0 * wb, wb * wb], [1.0, w1])
+    np.testing.assert_allclose(cfg.roll.highpass.denominator, expected, rtol=1e-14)
+    assert cfg.tilt.roll_rate_limit_radps == pytest.approx(math.radians(3.0), rel=1e-15)
+    assert cfg.tilt.pitch_rate_limit_radps == pytest.approx(math.radians(2.5), rel=1e-15)
+    assert cfg.heave.limit_mps2 == pytest.approx(9.80665)
+    assert cfg.surge.adaptive.enabled is False
+
+
+@pytest.mark.parametrize(
+    ("table", "expected"),
+    [
+        ({"order": 1, "break_frequency_hz": 0.1}, [1.0, 2 * math.pi * 0.1]),
+        (
+            {"order": 2, "break_frequency_hz": 0.5, "damping": 0.7},
+            [1.0, 2 * 0.7 * math.pi, math.pi**2],
+        ),
+        ({"order": 2, "coefficients": [3.0, 4.0]}, [1.0, 3.0, 4.0]),
+    ],
+)
+def test_break_frequency_and_coefficient_forms(table, expected):
+    hp = LinearHighPassConfig.model_validate_json(json.dumps(table))
+    np.testing.assert_allclose(hp.denominator, expected, rtol=1e-14)
+
+
+def test_angular_table_with_only_coefficients_drops_break_defaults():
+    hp = AngularHighPassConfig.model_validate_json('{"order": 1, "coefficients": [0.5]}')
+    assert hp.break_frequency_hz is None and hp.damping is None
+    assert hp.denominator == (1.0, 0.5)
+
+
+def test_resolved_config_round_trips_through_json():
+    cfg = CueingConfig.model_validate_json(
+        '{"sway": {"highpass": {"gain": 2.8, "coefficients": [23.31, 144.03, 32.0]}},'
+        ' "roll": {"highpass": {"order": 2}}, "surge": {"adaptive": {"enabled": true}}}'
+    )
+    assert CueingConfig.model_validate_json(cfg.model_dump_json()) == cfg
+    assert cfg.roll.highpass.first_order_break_frequency_hz is None
+
+
+BAD = [
+    ({"surge": {"highpass": {"order": 4}}}, ("surge", "highpass", "order")),
+    ({"surge": {"highpass": {"order": 0, "coefficients": []}}}, ("surge", "highpass", "order")),
+    ({"sway": {"highpass": {"coefficients": [6.0, 10.0]}}}, ("sway", "highpass", "coefficients")),
+    ({"sway": {"highpass": {"coefficients": [6.0, -10.0, 2.0]}}}, ("sway", "highpass", "coefficients")),
+    ({"heave": {"highpass": {"coefficients": [1.0, 1.0, 5.0]}}}, ("heave", "highpass", "coefficients")),
+    ({"heave": {"highpass": {"order": 1, "coefficients": [0.0]}}}, ("heave", "highpass", "coefficients")),
+    (
+        {"surge": {"highpass": {"coefficients": [6.0, 10.0, 2.0], "break_frequency_hz": 0.3}}},
+        ("surge", "highpass", "break_frequency_hz"),
+    ),
+    ({"surge": {"highpass": {"coefficients": None}}}, ("surge", "highpass", "break_frequency_hz")),
+    ({"roll": {"highpass": {"break_frequency_hz": -0.2}}}, ("roll", "highpass", "break_frequency_hz")),
+    ({"roll": {"highpass": {"damping": 0.0}}}, ("roll", "highpass", "damping")),
+    ({"surge": {"highpass": {"order": 2, "break_frequency_hz": 0.3}}}, ("surge", "highpass", "damping")),
+    ({"pitch": {"highpass": {"order": 1, "damping": 0.7}}}, ("pitch", "highpass", "damping")),
+    ({"surge": {"highpass": {"damping": 0.7}}}, ("surge", "highpass", "damping")),
+    (
+        {"yaw": {"highpass": {"first_order_break_frequency_hz": None}}},
+        ("yaw", "highpass", "first_order_break_frequency_hz"),
+    ),
+    (
+        {"yaw": {"highpass": {"order": 2, "first_order_break_frequency_hz": 0.02}}},
+        ("yaw", "highpass", "first_order_break_frequency_hz"),
+    ),
+    ({"yaw": {"highpass": {"gain": -1.0}}}, ("yaw", "highpass", "gain")),
+    ({"surge": {"limit_mps2": -1.0}}, ("surge", "limit_mps2")),
+    ({"heave": {"limit_mps2": 0.0}}, ("heave", "limit_mps2")),
+    ({"roll": {"limit_degps": -5.0}}, ("roll", "limit_degps")),
+    ({"sway": {"scale": -0.5}}, ("sway", "scale")),
+    ({"sway": {"limiter": "soft"}}, ("sway", "limiter")),
+    ({"tilt": {"roll_rate_limit_degps": -3.0}}, ("tilt", "roll_rate_limit_degps")),
+    ({"tilt": {"pitch_rate_limit_degps": 0.0}}, ("tilt", "pitch_rate_limit_degps")),
+    ({"tilt": {"roll_limit_deg": 95.0}}, ("tilt", "roll_limit_deg")),
+    ({"tilt": {"pitch_limit_deg": -1.0}}, ("tilt", "pitch_limit_deg")),
+    ({"tilt": {"lowpass_order": 3}}, ("tilt", "lowpass_order")),
+    ({"tilt": {"break_frequency_hz": 0.0}}, ("tilt", "break_frequency_hz")),
+    ({"tilt": {"damping": -1.0}}, ("tilt", "damping")),
+    ({"surge": {"adaptive": {"w3_gain_m2ps4": 0.0}}}, ("surge", "adaptive", "w3_gain_m2ps4")),
+    ({"surge": {"adaptive": {"w1_velocity_ps2": -1.0}}}, ("surge", "adaptive", "w1_velocity_ps2")),
+    ({"surge": {"adaptive": {"w2_position_ps4": -1.0}}}, ("surge", "adaptive", "w2_position_ps4")),
+    ({"sway": {"adaptive": {"rate_s3pm2": -0.1}}}, ("sway", "adaptive", "rate_s3pm2")),
+    ({"cockpit_force_model": "approximate"}, ("cockpit_force_model",)),
+    ({"surge": {"scale": "1.0"}}, ("surge", "scale")),
+    ({"surge": {"gain": 1.0}}, ("surge", "gain")),
+]
+
+
+@pytest.mark.parametrize(("table", "loc"), BAD, ids=[".".join(map(str, loc)) for _, loc in BAD])
+def test_bad_value_names_its_field(table, loc):
+    with pytest.raises(ValidationError) as info:
+        CueingConfig.model_validate_json(json.dumps(table))
+    locs = [e["loc"] for e in info.value.errors()]
+    assert loc in locs, locs
+
+
+def test_config_is_frozen():
+    cfg = CueingConfig()
+    with pytest.raises(ValidationError):
+        cfg.cockpit_force_model = "simplified"
