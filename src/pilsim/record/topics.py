@@ -108,7 +108,25 @@ LIVE_INPUT = Topic(
     ),
 )
 
-ALL_TOPICS: tuple[Topic, ...] = (AIRCRAFT_STATE, CONTROLS, LIVE_INPUT)
+CUEING = Topic(
+    name="/cueing/output",
+    schema_name="pilsim.CueingOutput",
+    schema=_object(
+        "Motion-cueing algorithm output: platform command in the platform inertial frame",
+        {
+            "f_cockpit_body_mps2": _vector(3, "Cockpit specific force from paper Eq. 1 (or 2), body axes, m/s^2"),
+            "f_pilot_ref_body_mps2": _vector(3, "JSBSim's eyepoint specific force, for comparison, m/s^2"),
+            "pose": _vector(6, "Commanded x, y, z (m) and phi, theta, psi (rad)"),
+            "velocity": _vector(6, "Commanded pose rate (m/s, rad/s)"),
+            "acceleration": _vector(6, "Commanded pose acceleration (m/s^2, rad/s^2)"),
+            "tilt_rad": _vector(2, "Tilt-coordination roll and pitch angles, rad"),
+            "gain_ka": _vector(3, "Adaptive gains K_a of surge, sway, heave"),
+            "a_inertial_mps2": _vector(3, "High-pass input a = R f + g, platform inertial frame, m/s^2"),
+        },
+    ),
+)
+
+ALL_TOPICS: tuple[Topic, ...] = (AIRCRAFT_STATE, CONTROLS, LIVE_INPUT, CUEING)
 
 
 def aircraft_state_message(motion: AircraftMotion) -> dict[str, Any]:
@@ -151,4 +169,19 @@ def live_input_message(pilot: Any) -> dict[str, Any]:
         "packets": pilot.packets,
         "malformed": pilot.malformed,
         "fallbacks": pilot.fallbacks,
+    }
+
+
+def cueing_message(output: Any, motion: AircraftMotion) -> dict[str, Any]:
+    """Message of :data:`CUEING` for one frame (``output`` is a CueingOutput)."""
+    command = output.command
+    return {
+        "f_cockpit_body_mps2": output.f_cockpit_body_mps2.tolist(),
+        "f_pilot_ref_body_mps2": motion.f_pilot_ref_body_mps2.tolist(),
+        "pose": command.pose.tolist(),
+        "velocity": command.velocity.tolist(),
+        "acceleration": command.acceleration.tolist(),
+        "tilt_rad": output.tilt_rad.tolist(),
+        "gain_ka": output.gain_ka.tolist(),
+        "a_inertial_mps2": output.a_inertial_mps2.tolist(),
     }

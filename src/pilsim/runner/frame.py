@@ -31,6 +31,12 @@ class Frame:
         Disturbance loads for JSBSim.
     motion : AircraftMotion or None
         Aircraft motion after the flight step.
+    cueing : CueingOutput or None
+        Motion-cueing output (platform command) of the frame.
+    platform : PlatformState or None
+        Platform state after the platform step.
+    perceived : PerceivedCues or None
+        Perceived aircraft and simulator cues.
     extras : dict
         Outputs of the stages that have no dedicated field yet.
     """
@@ -41,7 +47,15 @@ class Frame:
     controls: Controls = Controls()
     loads: ExternalLoads | None = None
     motion: AircraftMotion | None = None
+    cueing: Any = None
+    platform: Any = None
+    perceived: Any = None
     extras: dict[str, Any] | None = None
+
+    @property
+    def perceived_sim_omega_radps(self) -> Any:
+        """Angular rate the pilot perceives in the simulator (None without perception)."""
+        return None if self.perceived is None else self.perceived.omega_simulator_radps
 
 
 class Stage(Protocol):

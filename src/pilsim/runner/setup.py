@@ -12,6 +12,7 @@ from typing import IO
 import numpy as np
 
 from pilsim import __version__
+from pilsim.cueing import MotionCueing
 from pilsim.errors import SetupError
 from pilsim.flight import JSBSimFlight, resolve_aircraft, shipped_aircraft
 from pilsim.flight.catalog import AircraftSource
@@ -20,6 +21,7 @@ from pilsim.record.writer import McapRecorder
 from pilsim.runner.frame import Stage
 from pilsim.runner.loop import RunResult, run_loop
 from pilsim.runner.pacing import RealtimePacer
+from pilsim.runner.motion_stages import CueingStage
 from pilsim.runner.stages import FlightStage, PilotStage
 from pilsim.scenario.base import ConfigError
 from pilsim.scenario.model import Scenario
@@ -111,6 +113,7 @@ def prepare_run(scenario: Scenario, scenario_path: Path, *, realtime: bool = Fal
         flight_stage = FlightStage(flight, scenario.envelope, recovery_band_deg=_recovery_band_deg(scenario))
         stages.append(flight_stage)
         stages.insert(0, PilotStage(make_pilot(scenario, scenario_path, flight, realtime=realtime)))
+        stages.append(CueingStage(MotionCueing(scenario.cueing, dt_s=scenario.simulation.dt_s)))
     except SetupError as exc:
         for stage in stages:
             stage.close()

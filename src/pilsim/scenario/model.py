@@ -5,6 +5,7 @@ from __future__ import annotations
 from pydantic import Field
 
 from pilsim.scenario.base import ConfigModel
+from pilsim.scenario.cueing import CueingConfig
 from pilsim.scenario.disturbance import DisturbanceConfig
 from pilsim.scenario.flight import (
     AircraftConfig,
@@ -13,6 +14,7 @@ from pilsim.scenario.flight import (
     SimulationConfig,
     TrimConfig,
 )
+from pilsim.scenario.perception import PerceptionConfig
 from pilsim.scenario.pilot import PilotConfig, ScriptedPilotConfig
 from pilsim.scenario.record import RecordConfig
 
@@ -32,6 +34,8 @@ class Scenario(ConfigModel):
     envelope: EnvelopeConfig = EnvelopeConfig()
     pilot: PilotConfig = ScriptedPilotConfig()
     disturbance: DisturbanceConfig = DisturbanceConfig()
+    cueing: CueingConfig = CueingConfig()
+    perception: PerceptionConfig = PerceptionConfig()
     record: RecordConfig = RecordConfig()
 
     def resolved(self) -> dict:

@@ -1,0 +1,87 @@
+"""Cockpit specific force (paper Eq. 1) against JSBSim's accelerations/a-pilot-* in a maneuvering run."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import pytest
+
+from pilsim.cueing import cockpit_specific_force
+from pilsim.record import read_log
+from pilsim.record.topics import AIRCRAFT_STATE, CUEING
+from pilsim.runner import execute, prepare_run
+from pilsim.scenario import load_scenario
+
+MANEUVER = """
+[aircraft]
+name = "737"
+[simulation]
+duration_s = 24.0
+[[pilot.inputs]]
+control = "aileron"
+signal = "doublet"
+start_s = 1.0
+amplitude = 0.3
+pulse_s = 1.0
+[[pilot.inputs]]
+control = "elevator"
+signal = "doublet"
+start_s = 8.0
+amplitude = 0.1
+pulse_s = 1.0
+[[pilot.inputs]]
+control = "rudder"
+signal = "doublet"
+start_s = 15.0
+amplitude = 0.3
+pulse_s = 1.5
+"""
+
+
+@pytest.fixture(scope="module")
+def maneuver_log(tmp_path_factory):
+    path = tmp_path_factory.mktemp("eq1") / "maneuver.toml"
+    path.write_text(MANEUVER)
+    prepared = prepare_run(load_scenario(path), path)
+    stream = io.BytesIO()
+    try:
+        result = execute(prepared, stream)
+    finally:
+        prepared.close()
+    assert result.status.value == "completed"
+    out = path.parent / "run.mcap"
+    out.write_bytes(stream.getvalue())
+    return read_log(out), result
+
+
+def _relative_rms(ours: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    # JSBSim's a-pilot of frame k+1 is computed from the accelerations of frame k.
+    err = ours[:-1] - ref[1:]
+    return np.sqrt(np.mean(err**2, axis=0)) / np.std(ref[1:], axis=0)
+
+
+def test_eq1_matches_jsbsim_eyepoint_force(maneuver_log):
+    log, result = maneuver_log
+    ours = log.series(CUEING.name, "f_cockpit_body_mps2")
+    ref = log.series(AIRCRAFT_STATE.name, "f_pilot_ref_body_mps2")
+    # Each axis is excited: the signal's spread is well above the residual.
+    assert np.all(np.std(ref, axis=0) > [0.05, 0.05, 0.3])
+    relative = _relative_rms(ours, ref)
+    assert np.all(relative < 0.02), relative
+    # The run's own metric computes the same comparison.
+    assert result.stage_metrics["cueing"]["f_cockpit_vs_jsbsim_relative_rms_error"] == pytest.approx(relative, rel=1e-3)
+
+
+def test_eq2_error_is_reported_and_larger(maneuver_log):
+    log, _ = maneuver_log
+    state = {k: log.series(AIRCRAFT_STATE.name, k) for k in ("f_cg_body_mps2", "omega_body_radps", "omega_dot_body_radps2", "r_pilot_body_m")}
+    args = (state["f_cg_body_mps2"], state["omega_body_radps"], state["omega_dot_body_radps2"], state["r_pilot_body_m"])
+    full = cockpit_specific_force("full", *args)
+    simplified = cockpit_specific_force("simplified", *args)
+    ref = log.series(AIRCRAFT_STATE.name, "f_pilot_ref_body_mps2")
+    e1, e2 = _relative_rms(full, ref), _relative_rms(simplified, ref)
+    print(f"relative RMS error vs a-pilot: Eq. 1 {np.round(e1, 5)}, Eq. 2 {np.round(e2, 5)}")
+    # Eq. 2 drops the r_y, r_z terms (the 737 eyepoint is 2.7 m above the CG): its error is larger.
+    assert np.all(e2 >= e1)
+    assert e2.max() > 0.02
