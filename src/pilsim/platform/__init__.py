@@ -1,0 +1,71 @@
+"""Hexapod motion platform: geometry, kinematics, limits, safety logic, dynamics and sensors.
+
+Public API::
+
+    from pilsim.scenario.platform import PlatformConfig
+    from pilsim.platform import HexapodPlatform, PlatformState
+    plat = HexapodPlatform(PlatformConfig(), dt_s=1/120, seed=0)
+    state = plat.step(command)          # PlatformCommand -> PlatformState
+    trace = plat.run(pose_cmd)          # (N, 6) -> PlatformTrace, same code path as step
+    from pilsim.platform import inverse_kinematics, forward_kinematics
+"""
+
+from pilsim.platform.block import HexapodPlatform, PlatformParams, PlatformState, PlatformTrace
+from pilsim.platform.dynamics import DelayLine, ServoMode, ServoParams, delay_frames
+from pilsim.platform.geometry import HexapodGeometry, joints_from_parameters
+from pilsim.platform.governor import GovernorParams, MotionGovernor
+from pilsim.platform.kinematics import (
+    LegKinematics,
+    body_rate_matrix,
+    euler_rate_matrix,
+    forward_kinematics,
+    inverse_kinematics,
+    leg_terms,
+    rotation_matrix,
+)
+from pilsim.platform.limits import (
+    RECOMMENDED_MAX_USAGE,
+    EnvelopeUsage,
+    PlatformLimits,
+    UsageSummary,
+    envelope_usage,
+    usage_summary,
+)
+from pilsim.platform.safety import N_INTERVENTIONS, Intervention, soft_saturate
+from pilsim.platform.sensors import CabinMotion, SeatAccelerometer, cabin_motion
+from pilsim.platform.sizing import single_axis_stroke_usage
+
+__all__ = [
+    "N_INTERVENTIONS",
+    "RECOMMENDED_MAX_USAGE",
+    "CabinMotion",
+    "DelayLine",
+    "EnvelopeUsage",
+    "GovernorParams",
+    "HexapodGeometry",
+    "HexapodPlatform",
+    "Intervention",
+    "LegKinematics",
+    "MotionGovernor",
+    "PlatformLimits",
+    "PlatformParams",
+    "PlatformState",
+    "PlatformTrace",
+    "SeatAccelerometer",
+    "ServoMode",
+    "ServoParams",
+    "UsageSummary",
+    "body_rate_matrix",
+    "cabin_motion",
+    "delay_frames",
+    "envelope_usage",
+    "euler_rate_matrix",
+    "forward_kinematics",
+    "inverse_kinematics",
+    "joints_from_parameters",
+    "leg_terms",
+    "rotation_matrix",
+    "single_axis_stroke_usage",
+    "soft_saturate",
+    "usage_summary",
+]

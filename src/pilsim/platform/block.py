@@ -1,0 +1,399 @@
+"""The stepped hexapod platform block: delay, cushioning, servo, governor, sensors.
+
+One frame (``dt_s``)::
+
+    command ─ sanitise ─ delay τ1 ─ cushion (DOF, stroke) ─ servo ─ governor ─ integrate
+                                                    legs (IK of the actual pose) ─┘   └─ sensors
+
+The actual pose is integrated in DOF space (no forward kinematics per frame); the governor limits
+the acceleration that is integrated, so every limit holds for the actual motion. :meth:`run` loops
+over :meth:`step`, so offline runs and the closed loop share one code path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from pilsim.platform.dynamics import (
+    DelayLine,
+    ServoMode,
+    ServoParams,
+    delay_frames,
+    servo_acceleration,
+    servo_acceleration_actuator,
+)
+from pilsim.platform.geometry import HexapodGeometry
+from pilsim.platform.governor import GovernorParams, MotionGovernor
+from pilsim.platform.kinematics import SinglePoseKinematics
+from pilsim.platform.limits import PlatformLimits
+from pilsim.platform.safety import (
+    N_INTERVENTIONS,
+    CushionParams,
+    Intervention,
+    cushion_dof,
+    cushion_stroke,
+)
+from pilsim.platform.sensors import SeatAccelerometer, SeatSensorParams, cabin_motion
+from pilsim.signals import PlatformCommand
+
+if TYPE_CHECKING:  # the config imports pilsim.platform; only type checkers need the reverse
+    from pilsim.scenario.platform import PlatformConfig
+
+
+@dataclass(frozen=True, slots=True)
+class PlatformParams:
+    """Everything the block needs, SI, resolved from a :class:`PlatformConfig` and ``dt_s``."""
+
+    dt_s: float
+    geometry: HexapodGeometry
+    limits: PlatformLimits
+    governor: GovernorParams
+    cushion: CushionParams
+    servo: ServoParams
+    command_delay_frames: int
+    pilot_head_m: tuple[float, float, float]
+    seat: SeatSensorParams
+
+    @classmethod
+    def from_config(cls, config: PlatformConfig, dt_s: float) -> PlatformParams:
+        """Resolve a validated configuration for frame period ``dt_s``."""
+        if not dt_s > 0.0:
+            raise ValueError(f"dt_s must be positive, got {dt_s}")
+        geometry = config.hexapod_geometry()
+        lim = config.limits
+        limits = PlatformLimits(
+            excursion=np.array(lim.excursion),
+            velocity=np.array(lim.velocity),
+            acceleration=np.array(lim.acceleration),
+            leg_min_length_m=geometry.leg_min_length_m,
+            leg_max_length_m=geometry.leg_max_length_m,
+            leg_velocity_mps=lim.actuator_velocity_mps,
+            leg_acceleration_mps2=lim.actuator_acceleration_mps2,
+        )
+        safety = config.safety
+        inner = limits.scaled(1.0 - safety.margin, geometry)
+        sensors = config.sensors
+        return cls(
+            dt_s=float(dt_s),
+            geometry=geometry,
+            limits=limits,
+            governor=GovernorParams(
+                limits=inner,
+                braking_acceleration=inner.acceleration * safety.braking_fraction,
+                upper_joint_radius_m=float(geometry.upper_joint_radius_m.max()),
+                dt_s=float(dt_s),
+            ),
+            cushion=CushionParams.for_geometry(
+                geometry,
+                excursion=limits.excursion,
+                knee=safety.cushion_knee,
+                ceiling=safety.cushion_ceiling,
+                stroke_knee=safety.stroke_cushion_knee,
+                stroke_ceiling=safety.stroke_cushion_ceiling,
+            ),
+            servo=ServoParams(
+                mode=config.dynamics.servo_mode,
+                natural_frequency_radps=np.array(config.dynamics.natural_frequency_radps),
+                damping_ratio=np.array(config.dynamics.damping_ratio),
+            ),
+            command_delay_frames=delay_frames(config.dynamics.command_delay_s, dt_s),
+            pilot_head_m=tuple(float(c) for c in sensors.pilot_head_m),  # type: ignore[arg-type]
+            seat=SeatSensorParams(
+                position_m=tuple(float(c) for c in sensors.seat_position_m),  # type: ignore[arg-type]
+                delay_s=sensors.seat_delay_ms * 1e-3,
+                sample_rate_hz=sensors.seat_sample_rate_hz,
+                noise_std_mps2=sensors.seat_noise_mps2,
+            ),
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class PlatformState:
+    """Platform output of one frame, at the end of the frame (``time_s``).
+
+    Pose vectors are ``(x, y, z, φ, θ, ψ)`` in the platform inertial frame (m, rad) with their
+    rates (m/s, rad/s) and accelerations (m/s², rad/s²); cabin vectors are in cabin axes.
+
+    Attributes
+    ----------
+    time_s : float
+        End of the frame, ``(frame index + 1)·dt``.
+    pose_cmd, velocity_cmd, acceleration_cmd : ndarray, shape (6,)
+        Command after the delay τ1 (non-finite commands already replaced).
+    pose_ref : ndarray, shape (6,)
+        Servo reference: the delayed command after cushioning.
+    pose, velocity : ndarray, shape (6,)
+        Actual motion at ``time_s``.
+    acceleration : ndarray, shape (6,)
+        Actual acceleration over the frame that ended at ``time_s``.
+    leg_length_m, leg_rate_mps, leg_acceleration_mps2 : ndarray, shape (6,)
+        Actuator lengths and rates at ``time_s``; leg accelerations for ``acceleration``.
+    actuator_usage : ndarray, shape (6,)
+        Stroke usage per leg (0 neutral, 1 at the stroke end approached).
+    dof_usage : ndarray, shape (6,)
+        ``|pose| / excursion limit`` per DOF.
+    f_centroid_cabin_mps2 : ndarray, shape (3,)
+        Platform accelerometers: specific force at the upper-joint centroid.
+    f_pilot_cabin_mps2 : ndarray, shape (3,)
+        Specific force at the pilot's head (for the perception models).
+    omega_cabin_radps : ndarray, shape (3,)
+        Cabin angular rate (the same at the head and the centroid).
+    alpha_cabin_radps2 : ndarray, shape (3,)
+        Cabin angular acceleration.
+    f_seat_sensor_mps2 : ndarray, shape (3,)
+        Seat accelerometer reading: delayed by τ2, sampled and held, with noise.
+    interventions : ndarray of int, shape (N_INTERVENTIONS,)
+        Safety interventions this frame, indexed by :class:`Intervention`.
+    """
+
+    time_s: float
+    pose_cmd: np.ndarray
+    velocity_cmd: np.ndarray
+    acceleration_cmd: np.ndarray
+    pose_ref: np.ndarray
+    pose: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    leg_length_m: np.ndarray
+    leg_rate_mps: np.ndarray
+    leg_acceleration_mps2: np.ndarray
+    actuator_usage: np.ndarray
+    dof_usage: np.ndarray
+    f_centroid_cabin_mps2: np.ndarray
+    f_pilot_cabin_mps2: np.ndarray
+    omega_cabin_radps: np.ndarray
+    alpha_cabin_radps2: np.ndarray
+    f_seat_sensor_mps2: np.ndarray
+    interventions: np.ndarray
+
+    def interventions_by_kind(self) -> dict[str, int]:
+        """Non-zero intervention counts by kind name."""
+        return {
+            k.name.lower(): int(self.interventions[k])
+            for k in Intervention
+            if self.interventions[k]
+        }
+
+
+@dataclass(frozen=True, slots=True)
+class PlatformTrace:
+    """A run of :class:`PlatformState` stacked into arrays (first axis = frame).
+
+    Same attribute names and meanings as :class:`PlatformState`; ``time_s`` has shape ``(N,)``,
+    vectors ``(N, 6)`` or ``(N, 3)``, ``interventions`` ``(N, N_INTERVENTIONS)``.
+    """
+
+    time_s: np.ndarray
+    pose_cmd: np.ndarray
+    velocity_cmd: np.ndarray
+    acceleration_cmd: np.ndarray
+    pose_ref: np.ndarray
+    pose: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    leg_length_m: np.ndarray
+    leg_rate_mps: np.ndarray
+    leg_acceleration_mps2: np.ndarray
+    actuator_usage: np.ndarray
+    dof_usage: np.ndarray
+    f_centroid_cabin_mps2: np.ndarray
+    f_pilot_cabin_mps2: np.ndarray
+    omega_cabin_radps: np.ndarray
+    alpha_cabin_radps2: np.ndarray
+    f_seat_sensor_mps2: np.ndarray
+    interventions: np.ndarray
+
+    @classmethod
+    def from_states(cls, states: list[PlatformState]) -> PlatformTrace:
+        """Stack per-frame states."""
+        names = [f.name for f in fields(PlatformState)]
+        if not states:
+            raise ValueError("no states to stack")
+        return cls(**{n: np.array([getattr(s, n) for s in states]) for n in names})
+
+    def intervention_totals(self) -> dict[str, int]:
+        """Total interventions over the run by kind name (all kinds listed)."""
+        totals = self.interventions.sum(axis=0)
+        return {k.name.lower(): int(totals[k]) for k in Intervention}
+
+
+class HexapodPlatform:
+    """Hexapod motion platform: ``step(PlatformCommand) -> PlatformState`` at a fixed ``dt_s``.
+
+    Parameters
+    ----------
+    config : PlatformConfig
+        Validated ``[platform]`` configuration.
+    dt_s : float
+        Frame period (e.g. 1/120 s).
+    seed : int
+        Seed of the seat-sensor noise; :meth:`reset` restarts the same sequence.
+
+    Examples
+    --------
+    >>> from pilsim.scenario.platform import PlatformConfig
+    >>> from pilsim.signals import neutral_command
+    >>> plat = HexapodPlatform(PlatformConfig(), dt_s=1 / 120, seed=0)
+    >>> state = plat.step(neutral_command())
+    >>> round(float(state.f_centroid_cabin_mps2[2]), 3)
+    -9.807
+    """
+
+    def __init__(self, config: PlatformConfig, dt_s: float, seed: int = 0) -> None:
+        self.params = PlatformParams.from_config(config, dt_s)
+        p = self.params
+        self._kin = SinglePoseKinematics(p.geometry)
+        self._governor = MotionGovernor(p.governor, self._kin)
+        self._delay = DelayLine(p.command_delay_frames, np.zeros(18))
+        self._seat = SeatAccelerometer(p.seat, p.dt_s, seed)
+        self._inv_excursion = 1.0 / p.limits.excursion
+        self._gains = p.servo.discrete_gains(p.dt_s)
+        self.reset()
+
+    @property
+    def dt_s(self) -> float:
+        """Frame period."""
+        return self.params.dt_s
+
+    def reset(self) -> None:
+        """Return to the neutral pose at rest, clear the delay line, restart the sensor noise."""
+        self._frame = 0
+        self._pose = np.zeros(6)
+        self._vel = np.zeros(6)
+        self._terms = self._kin.terms(self._pose, self._vel)
+        self._last_valid = np.zeros(6)
+        self._delay.reset()
+        self._seat.reset()
+
+    def step(self, command: PlatformCommand) -> PlatformState:
+        """Advance one frame.
+
+        Parameters
+        ----------
+        command : PlatformCommand
+            Commanded pose, velocity and acceleration (platform inertial frame).
+
+        Returns
+        -------
+        PlatformState
+        """
+        p = self.params
+        counts = np.zeros(N_INTERVENTIONS, dtype=np.int64)
+        packed = np.concatenate((command.pose, command.velocity, command.acceleration))
+        if packed.shape != (18,):
+            raise ValueError("command pose, velocity and acceleration must each have shape (6,)")
+        finite = np.isfinite(packed)
+        if finite.all():
+            self._last_valid = packed[:6]
+        else:
+            # A corrupt pose is replaced by the last valid one (the servo decelerates to it);
+            # corrupt rates, which the servo does not use, are zeroed for the record.
+            packed = np.where(finite, packed, 0.0)
+            if not finite[:6].all():
+                packed[:6] = self._last_valid
+            else:
+                self._last_valid = packed[:6]
+            counts[Intervention.NON_FINITE] += 1
+        delayed = self._delay.push(packed)
+        pose_cmd = delayed[:6]
+
+        ref, n_cushion = cushion_dof(pose_cmd, p.cushion)
+        counts[Intervention.DOF_CUSHION] += n_cushion
+        ref, stroke_cushioned = cushion_stroke(ref, p.cushion, p.geometry, self._kin)
+        if stroke_cushioned:
+            counts[Intervention.STROKE_CUSHION] += 1
+
+        length, jac, rate, bias = self._terms
+        if p.servo.mode is ServoMode.DOF:
+            a_des = servo_acceleration(self._gains, ref, self._pose, self._vel)
+        else:
+            a_des = servo_acceleration_actuator(
+                self._gains, self._kin.lengths(ref), length, rate, jac, bias
+            )
+
+        accel, pose, vel, terms, lddot = self._governor.step(
+            self._pose, self._vel, a_des, jac, bias, counts
+        )
+        self._pose, self._vel, self._terms = pose, vel, terms
+        self._frame += 1
+        length, jac, rate, bias = terms
+
+        motion = cabin_motion(pose, vel, accel)
+        f_seat = self._seat.step(motion.specific_force_at(p.seat.position_m))
+        return PlatformState(
+            time_s=self._frame * p.dt_s,
+            pose_cmd=pose_cmd,
+            velocity_cmd=delayed[6:12],
+            acceleration_cmd=delayed[12:],
+            pose_ref=ref,
+            pose=pose,
+            velocity=vel,
+            acceleration=accel,
+            leg_length_m=length,
+            leg_rate_mps=rate,
+            leg_acceleration_mps2=lddot,
+            actuator_usage=p.geometry.stroke_usage(length),
+            dof_usage=np.abs(pose) * self._inv_excursion,
+            f_centroid_cabin_mps2=np.array(motion.f_origin_cabin_mps2),
+            f_pilot_cabin_mps2=np.array(motion.specific_force_at(p.pilot_head_m)),
+            omega_cabin_radps=np.array(motion.omega_cabin_radps),
+            alpha_cabin_radps2=np.array(motion.alpha_cabin_radps2),
+            f_seat_sensor_mps2=f_seat,
+            interventions=counts,
+        )
+
+    def run(
+        self,
+        pose_cmd: np.ndarray,
+        velocity_cmd: np.ndarray | None = None,
+        acceleration_cmd: np.ndarray | None = None,
+        *,
+        reset: bool = True,
+    ) -> PlatformTrace:
+        """Run a whole command history offline through :meth:`step` (same code path).
+
+        Parameters
+        ----------
+        pose_cmd : ndarray, shape (N, 6)
+            Commanded pose per frame.
+        velocity_cmd, acceleration_cmd : ndarray, shape (N, 6), optional
+            Command derivatives; by default the finite-difference derivatives of ``pose_cmd``
+            (``np.gradient``). The servo follows the pose; these are carried for the record.
+        reset : bool
+            Start from the neutral pose at rest (default) or continue from the current state.
+
+        Returns
+        -------
+        PlatformTrace
+        """
+        pose = np.asarray(pose_cmd, dtype=float)
+        if pose.ndim != 2 or pose.shape[1] != 6 or pose.shape[0] < 1:
+            raise ValueError(f"pose_cmd must have shape (N, 6) with N >= 1, got {pose.shape}")
+        dt = self.params.dt_s
+        # Non-finite commands are legitimate input (the platform sanitises them per frame).
+        with np.errstate(invalid="ignore", over="ignore"):
+            if velocity_cmd is None:
+                velocity_cmd = (
+                    np.gradient(pose, dt, axis=0) if len(pose) > 1 else np.zeros_like(pose)
+                )
+            if acceleration_cmd is None:
+                acceleration_cmd = (
+                    np.gradient(velocity_cmd, dt, axis=0) if len(pose) > 1 else np.zeros_like(pose)
+                )
+        vel = np.asarray(velocity_cmd, dtype=float)
+        acc = np.asarray(acceleration_cmd, dtype=float)
+        if vel.shape != pose.shape or acc.shape != pose.shape:
+            raise ValueError(
+                f"velocity_cmd and acceleration_cmd must have shape {pose.shape}, "
+                f"got {vel.shape} and {acc.shape}"
+            )
+        if reset:
+            self.reset()
+        states = [
+            self.step(PlatformCommand(pose=pose[k], velocity=vel[k], acceleration=acc[k]))
+            for k in range(pose.shape[0])
+        ]
+        return PlatformTrace.from_states(states)

@@ -1,0 +1,202 @@
+"""Joint layout of a 6-6 Stewart platform (hexapod) in the frames of DESIGN.md.
+
+Frames
+------
+Platform inertial frame: origin at the centroid of the upper (moving) joints in the neutral
+pose, x forward, y right, z down. Moving frame: attached to the cabin, coincident with the
+inertial frame in the neutral pose. Base joints ``B_i`` are given in the inertial frame (their z is
+positive: below the platform), upper joints ``P_i`` in the moving frame. Leg ``i`` joins ``B_i``
+to ``P_i``: ``l_i = p + R·P_i − B_i``.
+
+Parametric layout
+-----------------
+The base joints sit in pairs on a circle of radius ``r_B`` at the plane ``z = h`` (the neutral
+height), pair centres at azimuths 60°, 180° and 300° measured from x toward y, the two joints of a
+pair ``±s_B/2`` about the centre. The upper joints sit in pairs on a circle of radius ``r_P`` at
+``z = 0``, pair centres at 0°, 120° and 240°, half separation ``s_P/2``. Each leg joins a base
+joint to the nearer joint of the neighbouring upper pair, so the legs form the usual three
+crossed pairs. With the base pair at the rear (180°) and an upper pair at the front (0°) the
+layout is mirror-symmetric about the x–z plane, so sway, roll and yaw are symmetric.
+
+Leg numbering: leg 0 starts at the base joint at azimuth ``60° − s_B/2``, then counter-clockwise
+seen from above (toward +y first, i.e. increasing azimuth).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: Two joints closer than this are treated as one point (a degenerate layout).
+MIN_JOINT_SPACING_M = 1e-3
+
+#: Pair-centre azimuth of the first base pair; the upper pairs are 60° further on.
+_BASE_PAIR_AZIMUTH_RAD = np.pi / 3.0
+
+
+def joints_from_parameters(
+    *,
+    base_radius_m: float,
+    upper_radius_m: float,
+    base_pair_separation_rad: float,
+    upper_pair_separation_rad: float,
+    neutral_height_m: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return base and upper joint coordinates of the parametric layout (module docstring).
+
+    Parameters
+    ----------
+    base_radius_m, upper_radius_m : float
+        Radii of the base and upper joint circles.
+    base_pair_separation_rad, upper_pair_separation_rad : float
+        Angle between the two joints of one pair on each circle.
+    neutral_height_m : float
+        Vertical distance of the base joint plane below the upper joint plane in the neutral pose.
+
+    Returns
+    -------
+    base_joints_m : ndarray, shape (6, 3)
+        Base joints ``B_i`` in the inertial frame.
+    upper_joints_m : ndarray, shape (6, 3)
+        Upper joints ``P_i`` in the moving frame.
+    """
+    pair = np.array([0, 0, 1, 1, 2, 2])
+    side = np.array([-1.0, 1.0, -1.0, 1.0, -1.0, 1.0])
+    centre = _BASE_PAIR_AZIMUTH_RAD + pair * (2.0 * np.pi / 3.0)
+    base_az = centre + side * base_pair_separation_rad / 2.0
+    # The upper joint of leg i lies on the upper pair 60° away on the same side as B_i.
+    upper_az = centre + side * (np.pi / 3.0 - upper_pair_separation_rad / 2.0)
+    base = np.column_stack(
+        (
+            base_radius_m * np.cos(base_az),
+            base_radius_m * np.sin(base_az),
+            np.full(6, neutral_height_m),
+        )
+    )
+    upper = np.column_stack(
+        (upper_radius_m * np.cos(upper_az), upper_radius_m * np.sin(upper_az), np.zeros(6))
+    )
+    return base, upper
+
+
+def coincident_joint_pairs(joints_m: np.ndarray) -> list[tuple[int, int]]:
+    """Return index pairs of joints closer than :data:`MIN_JOINT_SPACING_M`."""
+    diff = joints_m[:, None, :] - joints_m[None, :, :]
+    dist = np.sqrt(np.sum(diff * diff, axis=-1))
+    i, j = np.nonzero(np.triu(dist < MIN_JOINT_SPACING_M, k=1))
+    return [(int(a), int(b)) for a, b in zip(i, j, strict=True)]
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class HexapodGeometry:
+    """Joint coordinates and actuator stroke of a 6-6 hexapod (frames in the module docstring).
+
+    Parameters
+    ----------
+    base_joints_m : ndarray, shape (6, 3)
+        Base joints ``B_i`` in the inertial frame.
+    upper_joints_m : ndarray, shape (6, 3)
+        Upper joints ``P_i`` in the moving frame (centroid at the origin).
+    leg_min_length_m, leg_max_length_m : float
+        Joint-to-joint length of a fully retracted and fully extended actuator.
+
+    Attributes
+    ----------
+    neutral_leg_length_m : ndarray, shape (6,)
+        Leg lengths in the neutral pose.
+    upper_joint_radius_m : ndarray, shape (6,)
+        ``|P_i|``, the lever arm of each upper joint about the moving-frame origin; it bounds how
+        fast a leg length changes under rotation (used by the safety limiter's bounds).
+    """
+
+    base_joints_m: np.ndarray
+    upper_joints_m: np.ndarray
+    leg_min_length_m: float
+    leg_max_length_m: float
+    neutral_leg_length_m: np.ndarray = field(init=False)
+    upper_joint_radius_m: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        base = _readonly(self.base_joints_m)
+        upper = _readonly(self.upper_joints_m)
+        if base.shape != (6, 3) or upper.shape != (6, 3):
+            raise ValueError(
+                f"joints must have shape (6, 3); got base {base.shape}, upper {upper.shape}"
+            )
+        object.__setattr__(self, "base_joints_m", base)
+        object.__setattr__(self, "upper_joints_m", upper)
+        object.__setattr__(self, "leg_min_length_m", float(self.leg_min_length_m))
+        object.__setattr__(self, "leg_max_length_m", float(self.leg_max_length_m))
+        object.__setattr__(
+            self, "neutral_leg_length_m", _readonly(np.linalg.norm(upper - base, axis=1))
+        )
+        object.__setattr__(self, "upper_joint_radius_m", _readonly(np.linalg.norm(upper, axis=1)))
+
+    @property
+    def stroke_m(self) -> float:
+        """Actuator stroke ``leg_max_length_m − leg_min_length_m``."""
+        return self.leg_max_length_m - self.leg_min_length_m
+
+    def stroke_usage(self, leg_length_m: np.ndarray) -> np.ndarray:
+        """Signed-free stroke usage: 0 at the neutral length, 1 at the stroke end being approached.
+
+        Parameters
+        ----------
+        leg_length_m : ndarray, shape (..., 6)
+
+        Returns
+        -------
+        ndarray, shape (..., 6)
+            ``(L − L0)/(L_max − L0)`` when extended, ``(L0 − L)/(L0 − L_min)`` when retracted.
+        """
+        delta = np.asarray(leg_length_m) - self.neutral_leg_length_m
+        up = self.leg_max_length_m - self.neutral_leg_length_m
+        down = self.neutral_leg_length_m - self.leg_min_length_m
+        return np.where(delta >= 0.0, delta / up, -delta / down)
+
+    def problems(self) -> list[str]:
+        """Return what makes this geometry unusable (empty if it is fine).
+
+        Checks: no two base or two upper joints coincide; the stroke is positive; every neutral leg
+        length lies strictly inside the stroke; base joints lie below the platform; the upper-joint
+        centroid is the origin; the legs are not singular in the neutral pose.
+        """
+        out: list[str] = []
+        for name, joints in (("base", self.base_joints_m), ("upper", self.upper_joints_m)):
+            pairs = coincident_joint_pairs(joints)
+            if pairs:
+                out.append(f"{name} joints {pairs} coincide (closer than {MIN_JOINT_SPACING_M} m)")
+        if self.leg_min_length_m >= self.leg_max_length_m:
+            out.append(
+                f"leg_min_length_m = {self.leg_min_length_m} must be below "
+                f"leg_max_length_m = {self.leg_max_length_m}"
+            )
+        lo, hi = float(self.neutral_leg_length_m.min()), float(self.neutral_leg_length_m.max())
+        if lo <= self.leg_min_length_m or hi >= self.leg_max_length_m:
+            out.append(
+                f"neutral-pose leg lengths {lo:.4f}..{hi:.4f} m are not inside the stroke "
+                f"[leg_min_length_m, leg_max_length_m] = "
+                f"[{self.leg_min_length_m}, {self.leg_max_length_m}] m"
+            )
+        if np.any(self.base_joints_m[:, 2] <= 0.0):
+            out.append("base joints must lie below the platform (z > 0, z down)")
+        centroid = self.upper_joints_m.mean(axis=0)
+        if np.any(np.abs(centroid) > 1e-6):
+            out.append(
+                f"upper-joint centroid {centroid.tolist()} must be the origin of the moving frame"
+            )
+        if not out:
+            legs = self.upper_joints_m - self.base_joints_m
+            # A leg set whose neutral Jacobian is rank-deficient cannot hold all six DOF.
+            unit = legs / self.neutral_leg_length_m[:, None]
+            jac = np.hstack((unit, np.cross(self.upper_joints_m, unit)))
+            if np.linalg.cond(jac) > 1e8:
+                out.append("the legs are singular in the neutral pose (Jacobian rank-deficient)")
+        return out

@@ -1,0 +1,353 @@
+r"""Inverse and forward kinematics of the hexapod (frames and conventions in DESIGN.md).
+
+Pose ``q = (x, y, z, φ, θ, ψ)`` of the moving frame in the platform inertial frame (z down),
+``R = Rz(ψ)·Ry(θ)·Rx(φ)`` maps moving-frame vectors into the inertial frame. Leg ``i``:
+
+.. math::
+
+    l_i = p + R P_i - B_i, \qquad L_i = |l_i|, \qquad n_i = l_i / L_i .
+
+With the inertial angular velocity :math:`\omega = T(\phi, \theta, \psi)\,\dot\eta` the leg rates
+are :math:`\dot L_i = n_i \cdot v + (R P_i \times n_i) \cdot \omega`, i.e. ``L̇ = J(q)·q̇`` with the
+pose Jacobian ``J = [n_i, (R P_i × n_i)ᵀ T]``. Leg accelerations follow from
+:math:`\ddot L_i = n_i \cdot \ddot l_i + (|\dot l_i|^2 - \dot L_i^2)/L_i` with
+:math:`\dot l_i = v + \omega \times R P_i` and
+:math:`\ddot l_i = a + \dot\omega \times R P_i + \omega \times (\omega \times R P_i)`.
+
+Every function here is pure and accepts a leading batch shape ``(...)`` on the pose.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pilsim.platform.geometry import HexapodGeometry
+
+
+def rotation_matrix(angles_rad: np.ndarray) -> np.ndarray:
+    """Return ``R = Rz(ψ)·Ry(θ)·Rx(φ)`` for Euler angles ``(..., 3)`` as ``(..., 3, 3)``."""
+    a = np.asarray(angles_rad, dtype=float)
+    c, s = np.cos(a), np.sin(a)
+    cf, ct, cp = c[..., 0], c[..., 1], c[..., 2]
+    sf, st, sp = s[..., 0], s[..., 1], s[..., 2]
+    rows = (
+        cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf,
+        sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf,
+        -st, ct * sf, ct * cf,
+    )  # fmt: skip
+    return np.stack(rows, axis=-1).reshape(a.shape[:-1] + (3, 3))
+
+
+def euler_rate_matrix(angles_rad: np.ndarray) -> np.ndarray:
+    """Return ``T`` with inertial angular velocity ``ω = T·η̇`` for ``R = Rz·Ry·Rx``.
+
+    ``ω = ψ̇·e_z + θ̇·Rz e_y + φ̇·Rz Ry e_x``; shape ``(..., 3, 3)``.
+    """
+    a = np.asarray(angles_rad, dtype=float)
+    ct, cp = np.cos(a[..., 1]), np.cos(a[..., 2])
+    st, sp = np.sin(a[..., 1]), np.sin(a[..., 2])
+    zero, one = np.zeros_like(ct), np.ones_like(ct)
+    rows = (cp * ct, -sp, zero, sp * ct, cp, zero, -st, zero, one)
+    return np.stack(rows, axis=-1).reshape(a.shape[:-1] + (3, 3))
+
+
+def body_rate_matrix(angles_rad: np.ndarray) -> np.ndarray:
+    """Return ``E`` with cabin-axes (body) angular velocity ``ω_b = Rᵀω = E·η̇``, ``(..., 3, 3)``."""
+    a = np.asarray(angles_rad, dtype=float)
+    cf, ct = np.cos(a[..., 0]), np.cos(a[..., 1])
+    sf, st = np.sin(a[..., 0]), np.sin(a[..., 1])
+    zero, one = np.zeros_like(cf), np.ones_like(cf)
+    rows = (one, zero, -st, zero, cf, sf * ct, zero, -sf, cf * ct)
+    return np.stack(rows, axis=-1).reshape(a.shape[:-1] + (3, 3))
+
+
+def euler_rate_bias(angles_rad: np.ndarray, euler_rates_radps: np.ndarray) -> np.ndarray:
+    """Return ``Ṫ·η̇`` so that the inertial angular acceleration is ``ω̇ = T·η̈ + Ṫ·η̇``."""
+    a = np.asarray(angles_rad, dtype=float)
+    r = np.asarray(euler_rates_radps, dtype=float)
+    ct, cp = np.cos(a[..., 1]), np.cos(a[..., 2])
+    st, sp = np.sin(a[..., 1]), np.sin(a[..., 2])
+    dphi, dth, dpsi = r[..., 0], r[..., 1], r[..., 2]
+    out = (
+        dphi * (-sp * dpsi * ct - cp * st * dth) - dth * cp * dpsi,
+        dphi * (cp * dpsi * ct - sp * st * dth) - dth * sp * dpsi,
+        -dphi * ct * dth,
+    )
+    return np.stack(out, axis=-1)
+
+
+def body_rate_bias(angles_rad: np.ndarray, euler_rates_radps: np.ndarray) -> np.ndarray:
+    """Return ``Ė·η̇`` so that the body angular acceleration is ``ω̇_b = E·η̈ + Ė·η̇``."""
+    a = np.asarray(angles_rad, dtype=float)
+    r = np.asarray(euler_rates_radps, dtype=float)
+    cf, ct = np.cos(a[..., 0]), np.cos(a[..., 1])
+    sf, st = np.sin(a[..., 0]), np.sin(a[..., 1])
+    dphi, dth, dpsi = r[..., 0], r[..., 1], r[..., 2]
+    out = (
+        -ct * dth * dpsi,
+        -sf * dphi * dth + (cf * ct * dphi - sf * st * dth) * dpsi,
+        -cf * dphi * dth - (sf * ct * dphi + cf * st * dth) * dpsi,
+    )
+    return np.stack(out, axis=-1)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    # np.cross is several times slower than this on the tiny arrays used per frame.
+    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
+    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack((ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx), axis=-1)
+
+
+@dataclass(frozen=True, slots=True)
+class LegKinematics:
+    """Leg quantities of one or many poses (leading shape ``(...)``).
+
+    Attributes
+    ----------
+    leg_vector_m : ndarray, shape (..., 6, 3)
+        ``l_i = p + R·P_i − B_i`` in the inertial frame.
+    leg_length_m : ndarray, shape (..., 6)
+    leg_unit : ndarray, shape (..., 6, 3)
+        Unit leg directions ``n_i``.
+    jacobian : ndarray, shape (..., 6, 6)
+        ``∂L/∂q`` so that ``L̇ = J·q̇`` with ``q̇`` the pose rate (Euler-angle rates).
+    leg_rate_mps : ndarray or None, shape (..., 6)
+        ``L̇`` when a pose velocity was given.
+    leg_acceleration_mps2 : ndarray or None, shape (..., 6)
+        ``L̈`` when a pose velocity and acceleration were given.
+    """
+
+    leg_vector_m: np.ndarray
+    leg_length_m: np.ndarray
+    leg_unit: np.ndarray
+    jacobian: np.ndarray
+    leg_rate_mps: np.ndarray | None
+    leg_acceleration_mps2: np.ndarray | None
+
+
+def leg_terms(
+    pose: np.ndarray, velocity: np.ndarray, geometry: HexapodGeometry
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Leg lengths, Jacobian, leg rates and the velocity part of the leg accelerations.
+
+    ``L̈ = J·q̈ + bias(q, q̇)``, so one evaluation serves any candidate acceleration (the safety
+    limiter relies on this being affine in ``q̈``).
+
+    Parameters
+    ----------
+    pose, velocity : ndarray, shape (..., 6)
+    geometry : HexapodGeometry
+
+    Returns
+    -------
+    leg_length_m : ndarray, shape (..., 6)
+    jacobian : ndarray, shape (..., 6, 6)
+    leg_rate_mps : ndarray, shape (..., 6)
+    bias_mps2 : ndarray, shape (..., 6)
+    """
+    q = np.asarray(pose, dtype=float)
+    qd = np.asarray(velocity, dtype=float)
+    rot = rotation_matrix(q[..., 3:])
+    rp = geometry.upper_joints_m @ np.swapaxes(rot, -1, -2)
+    legs = q[..., None, :3] + rp - geometry.base_joints_m
+    length = np.sqrt(np.sum(legs * legs, axis=-1))
+    unit = legs / length[..., None]
+    t_mat = euler_rate_matrix(q[..., 3:])
+    jac = np.concatenate((unit, _cross(rp, unit) @ t_mat), axis=-1)
+    rate = np.einsum("...ij,...j->...i", jac, qd)
+    omega = np.einsum("...ij,...j->...i", t_mat, qd[..., 3:])
+    alpha = euler_rate_bias(q[..., 3:], qd[..., 3:])
+    w_x_rp = _cross(omega[..., None, :], rp)
+    legs_dot = qd[..., None, :3] + w_x_rp
+    legs_ddot = _cross(alpha[..., None, :], rp) + _cross(omega[..., None, :], w_x_rp)
+    bias = (
+        np.sum(unit * legs_ddot, axis=-1)
+        + (np.sum(legs_dot * legs_dot, axis=-1) - rate * rate) / length
+    )
+    return length, jac, rate, bias
+
+
+def inverse_kinematics(
+    pose: np.ndarray,
+    geometry: HexapodGeometry,
+    velocity: np.ndarray | None = None,
+    acceleration: np.ndarray | None = None,
+) -> LegKinematics:
+    """Leg lengths, rates, accelerations and Jacobian of the pose(s) (module docstring).
+
+    Parameters
+    ----------
+    pose : ndarray, shape (..., 6)
+        ``(x, y, z)`` in m and ``(φ, θ, ψ)`` in rad.
+    geometry : HexapodGeometry
+    velocity : ndarray, shape (..., 6), optional
+        Pose rate (m/s, Euler-angle rates in rad/s).
+    acceleration : ndarray, shape (..., 6), optional
+        Pose second derivative (m/s², rad/s²); needs ``velocity``.
+
+    Returns
+    -------
+    LegKinematics
+    """
+    q = np.asarray(pose, dtype=float)
+    if q.shape[-1:] != (6,):
+        raise ValueError(f"pose must have shape (..., 6), got {q.shape}")
+    if acceleration is not None and velocity is None:
+        raise ValueError("acceleration needs velocity")
+    qd = np.zeros_like(q) if velocity is None else np.broadcast_to(velocity, q.shape)
+    length, jac, rate, bias = leg_terms(q, qd, geometry)
+    rot = rotation_matrix(q[..., 3:])
+    legs = (
+        q[..., None, :3]
+        + geometry.upper_joints_m @ np.swapaxes(rot, -1, -2)
+        - geometry.base_joints_m
+    )
+    accel = None
+    if acceleration is not None:
+        accel = np.einsum("...ij,...j->...i", jac, np.asarray(acceleration, dtype=float)) + bias
+    return LegKinematics(
+        leg_vector_m=legs,
+        leg_length_m=length,
+        leg_unit=legs / length[..., None],
+        jacobian=jac,
+        leg_rate_mps=None if velocity is None else rate,
+        leg_acceleration_mps2=accel,
+    )
+
+
+class SinglePoseKinematics:
+    """Leg terms of one pose at a time, tuned for the per-frame loop.
+
+    Same quantities as :func:`leg_terms` for a single pose, computed with about a third of the
+    numpy calls: the rotation is built from Python floats, joint arrays are kept with their first
+    two columns repeated (``[x, y, z, x, y]``) so cyclic permutations needed by the cross
+    products are slices, and the velocity terms use vector identities instead of cross products.
+
+    Parameters
+    ----------
+    geometry : HexapodGeometry
+    """
+
+    __slots__ = ("_upper", "_base_ext", "_p_sq")
+
+    def __init__(self, geometry: HexapodGeometry) -> None:
+        self._upper = np.array(geometry.upper_joints_m)
+        self._base_ext = np.array(geometry.base_joints_m[:, [0, 1, 2, 0, 1]])
+        self._p_sq = np.sum(self._upper * self._upper, axis=1)
+
+    def lengths(self, pose: np.ndarray) -> np.ndarray:
+        """Leg lengths ``(6,)`` of one pose."""
+        rot = _rotation_rows(pose.tolist())
+        legs = self._upper @ rot[:3].T + (pose[:3] - self._base_ext[:, :3])
+        return np.sqrt(np.sum(legs * legs, axis=1))
+
+    def terms(
+        self, pose: np.ndarray, velocity: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Return ``(leg_length_m, jacobian, leg_rate_mps, bias_mps2)`` as :func:`leg_terms`."""
+        q = pose.tolist()
+        vx, vy, vz, dphi, dth, dpsi = velocity.tolist()
+        ct, st = math.cos(q[4]), math.sin(q[4])
+        cp, sp = math.cos(q[5]), math.sin(q[5])
+        rp = self._upper @ _rotation_rows(q).T  # (6, 5): R·P_i with x, y repeated
+        legs = rp + (np.array((q[0], q[1], q[2], q[0], q[1])) - self._base_ext)
+        rp3 = rp[:, :3]
+        legs3 = legs[:, :3]
+        length = np.sqrt(np.einsum("ij,ij->i", legs3, legs3))
+        unit = legs / length[:, None]
+        n3 = unit[:, :3]
+        # c_i = R·P_i × n_i from cyclic slices of the extended arrays.
+        cross = rp[:, 1:4] * unit[:, 2:5] - rp[:, 2:5] * unit[:, 1:4]
+        t_mat = np.array(((cp * ct, -sp, 0.0), (sp * ct, cp, 0.0), (-st, 0.0, 1.0)))
+        jac = np.concatenate((n3, cross @ t_mat), axis=1)
+        rate = jac @ velocity
+        wx = cp * ct * dphi - sp * dth
+        wy = sp * ct * dphi + cp * dth
+        wz = -st * dphi + dpsi
+        w_sq = wx * wx + wy * wy + wz * wz
+        # Columns: ω, v × ω (so v·(ω × RP) = RP·(v × ω)), and α = Ṫ·η̇.
+        vecs = np.array(
+            (
+                (wx, vy * wz - vz * wy, dphi * (-sp * dpsi * ct - cp * st * dth) - dth * cp * dpsi),
+                (wy, vz * wx - vx * wz, dphi * (cp * dpsi * ct - sp * st * dth) - dth * sp * dpsi),
+                (wz, vx * wy - vy * wx, -dphi * ct * dth),
+            )
+        )
+        rp_dots = rp3 @ vecs  # RP·ω, RP·(v×ω), RP·α
+        rp_w = rp_dots[:, 0]
+        ldot_sq = (
+            (vx * vx + vy * vy + vz * vz) + 2.0 * rp_dots[:, 1] + w_sq * self._p_sq - rp_w * rp_w
+        )
+        # n·(α × RP) = α·(RP × n);  n·(ω × (ω × RP)) = (n·ω)(ω·RP) − |ω|²(n·RP)
+        bias = (
+            cross @ vecs[:, 2]
+            + (n3 @ vecs[:, 0]) * rp_w
+            - w_sq * np.einsum("ij,ij->i", n3, rp3)
+            + (ldot_sq - rate * rate) / length
+        )
+        return length, jac, rate, bias
+
+
+def _rotation_rows(q: list[float]) -> np.ndarray:
+    """Rows ``[R_x, R_y, R_z, R_x, R_y]`` of ``R`` (shape (5, 3)) from a pose list."""
+    cf, sf = math.cos(q[3]), math.sin(q[3])
+    ct, st = math.cos(q[4]), math.sin(q[4])
+    cp, sp = math.cos(q[5]), math.sin(q[5])
+    r0 = (cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf)
+    r1 = (sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf)
+    r2 = (-st, ct * sf, ct * cf)
+    return np.array((r0, r1, r2, r0, r1))
+
+
+def forward_kinematics(
+    leg_length_m: np.ndarray,
+    geometry: HexapodGeometry,
+    *,
+    initial_pose: np.ndarray | None = None,
+    tolerance_m: float = 1e-12,
+    max_iterations: int = 50,
+) -> np.ndarray:
+    """Pose whose leg lengths are ``leg_length_m``, by Newton iteration on the Jacobian.
+
+    Newton converges quadratically near the solution; the hexapod has several assembly modes, so
+    the result is the one nearest ``initial_pose`` (the neutral pose by default), which is the
+    physical one for any pose the platform can actually reach from neutral.
+
+    Parameters
+    ----------
+    leg_length_m : ndarray, shape (6,)
+    geometry : HexapodGeometry
+    initial_pose : ndarray, shape (6,), optional
+        Starting guess (e.g. the previous frame's pose when tracking recorded data).
+    tolerance_m : float
+        Stop once every leg-length residual is below this.
+    max_iterations : int
+
+    Returns
+    -------
+    ndarray, shape (6,)
+
+    Raises
+    ------
+    ValueError
+        If the iteration does not converge (lengths outside the workspace or a singular pose).
+    """
+    target = np.asarray(leg_length_m, dtype=float)
+    if target.shape != (6,):
+        raise ValueError(f"leg_length_m must have shape (6,), got {target.shape}")
+    q = np.zeros(6) if initial_pose is None else np.array(initial_pose, dtype=float)
+    for _ in range(max_iterations):
+        kin = inverse_kinematics(q, geometry)
+        residual = kin.leg_length_m - target
+        if np.max(np.abs(residual)) < tolerance_m:
+            return q
+        q = q - np.linalg.solve(kin.jacobian, residual)
+        if not np.all(np.isfinite(q)):
+            break
+    raise ValueError(
+        f"forward kinematics did not converge for leg lengths {target.tolist()} "
+        f"(max residual {float(np.max(np.abs(residual))):.3g} m)"
+    )
