@@ -126,7 +126,48 @@ CUEING = Topic(
     ),
 )
 
-ALL_TOPICS: tuple[Topic, ...] = (AIRCRAFT_STATE, CONTROLS, LIVE_INPUT, CUEING)
+PLATFORM = Topic(
+    name="/platform/state",
+    schema_name="pilsim.PlatformState",
+    schema=_object(
+        "Hexapod platform: commanded and actual pose, legs, usage, sensors, safety interventions",
+        {
+            "pose_cmd": _vector(6, "Command after the delay tau1: x, y, z (m), phi, theta, psi (rad)"),
+            "pose_ref": _vector(6, "Servo reference after cushioning"),
+            "pose": _vector(6, "Actual pose"),
+            "velocity": _vector(6, "Actual pose rate"),
+            "acceleration": _vector(6, "Actual pose acceleration"),
+            "leg_length_m": _vector(6, "Actuator lengths, m"),
+            "leg_rate_mps": _vector(6, "Actuator rates, m/s"),
+            "actuator_usage": _vector(6, "Stroke usage per leg, fraction of the limit"),
+            "dof_usage": _vector(6, "|pose| per excursion limit, per DOF"),
+            "f_centroid_cabin_mps2": _vector(3, "Platform accelerometers at the upper-joint centroid, cabin axes, m/s^2"),
+            "f_pilot_cabin_mps2": _vector(3, "Specific force at the pilot's head, cabin axes, m/s^2"),
+            "omega_cabin_radps": _vector(3, "Cabin angular rate, cabin axes, rad/s"),
+            "f_seat_sensor_mps2": _vector(3, "Seat accelerometer (delayed, sampled, noisy), m/s^2"),
+            "interventions": {
+                "type": "array", "items": {"type": "integer"},
+                "description": "Safety interventions this frame, indexed by pilsim.platform.Intervention",
+            },
+        },
+    ),
+)
+
+PERCEPTION = Topic(
+    name="/perception/cues",
+    schema_name="pilsim.PerceivedCues",
+    schema=_object(
+        "Perceived motion at the pilot (vestibular model output), aircraft and simulator",
+        {
+            "f_aircraft_mps2": _vector(3, "Perceived specific force in the aircraft, body axes, m/s^2"),
+            "omega_aircraft_radps": _vector(3, "Perceived angular rate in the aircraft, rad/s"),
+            "f_simulator_mps2": _vector(3, "Perceived specific force in the simulator cabin, m/s^2"),
+            "omega_simulator_radps": _vector(3, "Perceived angular rate in the simulator cabin, rad/s"),
+        },
+    ),
+)
+
+ALL_TOPICS: tuple[Topic, ...] = (AIRCRAFT_STATE, CONTROLS, LIVE_INPUT, CUEING, PLATFORM, PERCEPTION)
 
 
 def aircraft_state_message(motion: AircraftMotion) -> dict[str, Any]:
@@ -184,4 +225,34 @@ def cueing_message(output: Any, motion: AircraftMotion) -> dict[str, Any]:
         "tilt_rad": output.tilt_rad.tolist(),
         "gain_ka": output.gain_ka.tolist(),
         "a_inertial_mps2": output.a_inertial_mps2.tolist(),
+    }
+
+
+def platform_message(state: Any) -> dict[str, Any]:
+    """Message of :data:`PLATFORM` for one frame (``state`` is a PlatformState)."""
+    return {
+        "pose_cmd": state.pose_cmd.tolist(),
+        "pose_ref": state.pose_ref.tolist(),
+        "pose": state.pose.tolist(),
+        "velocity": state.velocity.tolist(),
+        "acceleration": state.acceleration.tolist(),
+        "leg_length_m": state.leg_length_m.tolist(),
+        "leg_rate_mps": state.leg_rate_mps.tolist(),
+        "actuator_usage": state.actuator_usage.tolist(),
+        "dof_usage": state.dof_usage.tolist(),
+        "f_centroid_cabin_mps2": state.f_centroid_cabin_mps2.tolist(),
+        "f_pilot_cabin_mps2": state.f_pilot_cabin_mps2.tolist(),
+        "omega_cabin_radps": state.omega_cabin_radps.tolist(),
+        "f_seat_sensor_mps2": state.f_seat_sensor_mps2.tolist(),
+        "interventions": state.interventions.tolist(),
+    }
+
+
+def perception_message(cues: Any) -> dict[str, Any]:
+    """Message of :data:`PERCEPTION` for one frame (``cues`` is a PerceivedCues)."""
+    return {
+        "f_aircraft_mps2": cues.f_aircraft_mps2.tolist(),
+        "omega_aircraft_radps": cues.omega_aircraft_radps.tolist(),
+        "f_simulator_mps2": cues.f_simulator_mps2.tolist(),
+        "omega_simulator_radps": cues.omega_simulator_radps.tolist(),
     }

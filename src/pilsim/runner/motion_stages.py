@@ -8,6 +8,8 @@ from typing import Any
 import numpy as np
 
 from pilsim.cueing import MotionCueing
+from pilsim.perception import CuePerception
+from pilsim.platform import HexapodPlatform, Intervention
 from pilsim.record import topics
 from pilsim.runner.frame import Frame
 
@@ -59,6 +61,72 @@ class CueingStage:
             "f_cockpit_vs_jsbsim_rms_error_mps2": rms_error.tolist(),
             "f_cockpit_vs_jsbsim_relative_rms_error": relative,
         }
+
+    def close(self) -> None:
+        pass
+
+
+class PlatformStage:
+    """Platform command to actual cabin motion; counts the safety interventions of the run."""
+
+    name = "platform"
+    topics = (topics.PLATFORM,)
+
+    def __init__(self, platform: HexapodPlatform) -> None:
+        self.platform = platform
+        self._interventions = np.zeros(len(Intervention), dtype=np.int64)
+
+    def step(self, frame: Frame) -> None:
+        frame.platform = self.platform.step(frame.cueing.command)
+        self._interventions += frame.platform.interventions
+
+    def messages(self, frame: Frame) -> Iterable[tuple[str, dict[str, Any]]]:
+        yield topics.PLATFORM.name, topics.platform_message(frame.platform)
+
+    def metrics(self) -> dict[str, Any]:
+        return {"safety_interventions": {k.name.lower(): int(self._interventions[k]) for k in Intervention}}
+
+    def close(self) -> None:
+        pass
+
+
+class PerceptionStage:
+    """What the pilot perceives in the aircraft and in the simulator cabin.
+
+    The aircraft side takes the cockpit specific force of paper Eq. 1 and the body rates; the
+    simulator side the specific force and angular rate of the cabin at the pilot's head (the
+    platform's actual motion, tilt included). Both observers start in the steady state of their
+    first input, so a trimmed start has no transient.
+    """
+
+    name = "perception"
+    topics = (topics.PERCEPTION,)
+
+    def __init__(self, perception: CuePerception) -> None:
+        self.perception = perception
+        self._started = False
+
+    def step(self, frame: Frame) -> None:
+        f_aircraft = frame.cueing.f_cockpit_body_mps2
+        omega_aircraft = frame.motion.omega_body_radps
+        f_sim = frame.platform.f_pilot_cabin_mps2
+        omega_sim = frame.platform.omega_cabin_radps
+        if not self._started:
+            self.perception.reset(
+                f0_aircraft_mps2=f_aircraft, omega0_aircraft_radps=omega_aircraft,
+                f0_simulator_mps2=f_sim, omega0_simulator_radps=omega_sim,
+            )
+            self._started = True
+        frame.perceived = self.perception.step(
+            f_aircraft_mps2=f_aircraft, omega_aircraft_radps=omega_aircraft,
+            f_simulator_mps2=f_sim, omega_simulator_radps=omega_sim,
+        )
+
+    def messages(self, frame: Frame) -> Iterable[tuple[str, dict[str, Any]]]:
+        yield topics.PERCEPTION.name, topics.perception_message(frame.perceived)
+
+    def metrics(self) -> dict[str, Any]:
+        return {}
 
     def close(self) -> None:
         pass

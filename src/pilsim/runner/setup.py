@@ -13,6 +13,8 @@ import numpy as np
 
 from pilsim import __version__
 from pilsim.cueing import MotionCueing
+from pilsim.perception import CuePerception
+from pilsim.platform import HexapodPlatform
 from pilsim.errors import SetupError
 from pilsim.flight import JSBSimFlight, resolve_aircraft, shipped_aircraft
 from pilsim.flight.catalog import AircraftSource
@@ -21,7 +23,7 @@ from pilsim.record.writer import McapRecorder
 from pilsim.runner.frame import Stage
 from pilsim.runner.loop import RunResult, run_loop
 from pilsim.runner.pacing import RealtimePacer
-from pilsim.runner.motion_stages import CueingStage
+from pilsim.runner.motion_stages import CueingStage, PerceptionStage, PlatformStage
 from pilsim.runner.stages import FlightStage, PilotStage
 from pilsim.scenario.base import ConfigError
 from pilsim.scenario.model import Scenario
@@ -113,7 +115,11 @@ def prepare_run(scenario: Scenario, scenario_path: Path, *, realtime: bool = Fal
         flight_stage = FlightStage(flight, scenario.envelope, recovery_band_deg=_recovery_band_deg(scenario))
         stages.append(flight_stage)
         stages.insert(0, PilotStage(make_pilot(scenario, scenario_path, flight, realtime=realtime)))
-        stages.append(CueingStage(MotionCueing(scenario.cueing, dt_s=scenario.simulation.dt_s)))
+        dt_s = scenario.simulation.dt_s
+        stages.append(CueingStage(MotionCueing(scenario.cueing, dt_s=dt_s)))
+        platform_seed = block_seed(scenario.simulation.seed, "platform")
+        stages.append(PlatformStage(HexapodPlatform(scenario.platform, dt_s, seed=platform_seed)))
+        stages.append(PerceptionStage(CuePerception(scenario.perception, dt_s)))
     except SetupError as exc:
         for stage in stages:
             stage.close()
@@ -151,6 +157,7 @@ def execute(prepared: PreparedRun, stream: IO[bytes], *, realtime: bool = False)
                 "config": json.dumps(scenario.resolved(), sort_keys=True),
                 "versions": json.dumps(package_versions(), sort_keys=True),
                 "seed": str(scenario.simulation.seed),
+                "platform_joints": json.dumps(scenario.platform.joint_coordinates_json()),
             },
         )
         sim = scenario.simulation

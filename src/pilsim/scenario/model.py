@@ -15,6 +15,7 @@ from pilsim.scenario.flight import (
     TrimConfig,
 )
 from pilsim.scenario.perception import PerceptionConfig
+from pilsim.scenario.platform import PlatformConfig
 from pilsim.scenario.pilot import PilotConfig, ScriptedPilotConfig
 from pilsim.scenario.record import RecordConfig
 
@@ -35,6 +36,7 @@ class Scenario(ConfigModel):
     pilot: PilotConfig = ScriptedPilotConfig()
     disturbance: DisturbanceConfig = DisturbanceConfig()
     cueing: CueingConfig = CueingConfig()
+    platform: PlatformConfig = PlatformConfig()
     perception: PerceptionConfig = PerceptionConfig()
     record: RecordConfig = RecordConfig()
 
