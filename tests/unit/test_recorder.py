@@ -87,4 +87,4 @@ def test_unknown_topic_in_series(tmp_path):
     path = tmp_path / "run.mcap"
     _write(path, 3)
     with pytest.raises(LogError, match="no topic"):
-        read_log(path).series("/platform/state", "pose")
+        read_log(path).series("/no/such/topic", "pose")
