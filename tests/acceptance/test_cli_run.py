@@ -146,6 +146,9 @@ def test_exception_in_a_stage_leaves_readable_log(tmp_path, write_scenario):
     class Boom:
         name, topics = "boom", ()
 
+        def start(self, frame):
+            pass
+
         def step(self, frame):
             if frame.index == 100:
                 raise RuntimeError("sensor exploded")
@@ -179,14 +182,19 @@ def _start(tmp_path: Path, scenario: Path, *extra: str) -> subprocess.Popen:
     )
 
 
-def _wait_for_log(tmp_path: Path, size: int = 20000, timeout_s: float = 60.0) -> None:
+def _wait_for_log(tmp_path: Path, size: int = 5000, timeout_s: float = 60.0) -> None:
+    """Wait until the log has grown by ``size`` bytes past its header and metadata."""
     log = tmp_path / "out" / "run.mcap"
     end = time.monotonic() + timeout_s
+    first = None
     while time.monotonic() < end:
-        if log.exists() and log.stat().st_size > size:
+        current = log.stat().st_size if log.exists() else 0
+        if first is None and current > 0:
+            first = current
+        if first is not None and current > first + size:
             return
         time.sleep(0.05)
-    raise AssertionError("the run did not start writing its log")
+    raise AssertionError("the run did not start writing messages")
 
 
 def test_ctrl_c_finishes_the_log(tmp_path, write_scenario):

@@ -72,6 +72,9 @@ class Stage(Protocol):
     name: str
     topics: tuple[Topic, ...]
 
+    def start(self, frame: Frame) -> None:
+        """Prepare for frame 0 (``frame`` holds what earlier stages' ``start`` filled in)."""
+
     def step(self, frame: Frame) -> None:
         """Advance the block by one frame, reading and filling ``frame``."""
 

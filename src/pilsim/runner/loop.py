@@ -114,6 +114,9 @@ def run_loop(
     done = 0
     start = wall_clock()
     try:
+        for stage in stages:
+            stage.start(frame)
+        start = wall_clock()
         for index in range(n_frames):
             if pacer is not None:
                 pacer.wait(index)

@@ -26,13 +26,20 @@ class CueingStage:
     name = "cueing"
     topics = (topics.CUEING,)
 
-    def __init__(self, mca: MotionCueing) -> None:
+    def __init__(self, mca: MotionCueing, *, settle_frames: int = 0) -> None:
         self.mca = mca
+        self._settle_frames = settle_frames
         self._sum_sq_error = np.zeros(3)
         self._sum_sq_ref = np.zeros(3)
         self._sum_ref = np.zeros(3)
         self._frames = 0
         self._previous: np.ndarray | None = None
+
+    def start(self, frame: Frame) -> None:
+        # A simulator engages its motion at trim and lets it settle: the trimmed attitude's
+        # steady specific force is held by tilt, not felt as a start-up transient.
+        commands = [self.mca.step(frame.motion).command for _ in range(self._settle_frames)]
+        frame.extras["settle_commands"] = commands
 
     def step(self, frame: Frame) -> None:
         output = self.mca.step(frame.motion)
@@ -76,6 +83,10 @@ class PlatformStage:
         self.platform = platform
         self._interventions = np.zeros(len(Intervention), dtype=np.int64)
 
+    def start(self, frame: Frame) -> None:
+        for command in frame.extras.pop("settle_commands", ()):
+            self.platform.step(command)
+
     def step(self, frame: Frame) -> None:
         frame.platform = self.platform.step(frame.cueing.command)
         self._interventions += frame.platform.interventions
@@ -105,6 +116,9 @@ class PerceptionStage:
     def __init__(self, perception: CuePerception) -> None:
         self.perception = perception
         self._started = False
+
+    def start(self, frame: Frame) -> None:
+        pass
 
     def step(self, frame: Frame) -> None:
         f_aircraft = frame.cueing.f_cockpit_body_mps2

@@ -116,7 +116,8 @@ def prepare_run(scenario: Scenario, scenario_path: Path, *, realtime: bool = Fal
         stages.append(flight_stage)
         stages.insert(0, PilotStage(make_pilot(scenario, scenario_path, flight, realtime=realtime)))
         dt_s = scenario.simulation.dt_s
-        stages.append(CueingStage(MotionCueing(scenario.cueing, dt_s=dt_s)))
+        settle_frames = int(round(scenario.simulation.motion_settle_s / dt_s))
+        stages.append(CueingStage(MotionCueing(scenario.cueing, dt_s=dt_s), settle_frames=settle_frames))
         platform_seed = block_seed(scenario.simulation.seed, "platform")
         stages.append(PlatformStage(HexapodPlatform(scenario.platform, dt_s, seed=platform_seed)))
         stages.append(PerceptionStage(CuePerception(scenario.perception, dt_s)))

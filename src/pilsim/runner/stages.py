@@ -27,6 +27,9 @@ class PilotStage:
         self._live = isinstance(pilot, LiveMavlinkPilot)
         self.topics = (topics.LIVE_INPUT,) if self._live else ()
 
+    def start(self, frame: Frame) -> None:
+        pass
+
     def step(self, frame: Frame) -> None:
         frame.controls = self.pilot.step(frame.time_s, frame)
 
@@ -70,6 +73,9 @@ class FlightStage:
             envelope.max_calibrated_airspeed_kt * KT_TO_MPS,
         )
         self._max_alpha_rad = math.radians(envelope.max_abs_alpha_deg)
+
+    def start(self, frame: Frame) -> None:
+        frame.motion = self.flight.motion()
 
     def step(self, frame: Frame) -> None:
         motion = self.flight.step(frame.controls, frame.loads)

@@ -86,6 +86,11 @@ class SimulationConfig(ConfigModel):
     rate_hz: float = Field(120.0, ge=10.0, le=2000.0, description="Frame rate of the closed loop, Hz.")
     duration_s: float = Field(60.0, gt=0.0, le=86400.0, description="Simulated time, s.")
     seed: int = Field(0, ge=0, lt=2**31, description="Seed of every random process of the run.")
+    motion_settle_s: float = Field(
+        30.0, ge=0.0, le=600.0,
+        description="Before the run, the cueing and platform are run this long on the trimmed "
+        "motion (not logged), so the cabin starts settled at its trim tilt, s.",
+    )
 
     @property
     def dt_s(self) -> float:

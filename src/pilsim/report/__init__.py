@@ -1,0 +1,5 @@
+"""Reports that read finished logs only: run metrics, plots, HTML."""
+
+from pilsim.report.run_metrics import require_topics, run_metrics, scenario_of
+
+__all__ = ["require_topics", "run_metrics", "scenario_of"]

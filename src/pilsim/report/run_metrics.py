@@ -1,0 +1,142 @@
+"""Cue-fidelity and platform-envelope metrics of a run, computed from its finished log.
+
+Everything here reads a :class:`~pilsim.record.RunLog` only, so the metrics of old runs (and of
+truncated logs from killed runs) can be recomputed at any time.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import numpy as np
+
+from pilsim.perception import cue_fidelity_metrics, detect_exceedances
+from pilsim.platform import RECOMMENDED_MAX_USAGE, Intervention, usage_summary
+from pilsim.record import LogError, RunLog
+from pilsim.record.topics import CUEING, PERCEPTION, PLATFORM
+from pilsim.scenario.model import Scenario
+
+_DOF = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+_LEGS = tuple(f"leg{i + 1}" for i in range(6))
+
+
+def scenario_of(log: RunLog) -> Scenario:
+    """The resolved scenario stored in the log's metadata."""
+    try:
+        config = log.metadata["pilsim.run"]["config"]
+    except KeyError:
+        raise LogError("log has no pilsim.run metadata with the resolved configuration") from None
+    return Scenario.model_validate_json(config)
+
+
+def require_topics(log: RunLog, names: tuple[str, ...]) -> None:
+    """Raise :class:`LogError` naming every topic that is missing or empty."""
+    missing = [n for n in names if not log.messages.get(n)]
+    if missing:
+        raise LogError(f"log lacks the topics {', '.join(missing)} (or they hold no messages)")
+
+
+def run_metrics(log: RunLog) -> dict[str, Any]:
+    """Cue fidelity, tilt rate, platform envelope usage and safety interventions of a run.
+
+    Parameters
+    ----------
+    log : RunLog
+        A finished or truncated pilsim log with the perception, cueing and platform topics.
+
+    Returns
+    -------
+    dict
+        ``cue_fidelity`` (see :func:`pilsim.perception.cue_fidelity_schema`), ``tilt``,
+        ``envelope`` and ``safety_interventions``; JSON-serialisable.
+    """
+    require_topics(log, (PERCEPTION.name, CUEING.name, PLATFORM.name))
+    scenario = scenario_of(log)
+    n = min(len(log.messages[t]) for t in (PERCEPTION.name, CUEING.name, PLATFORM.name))
+    if n < 4:
+        raise LogError(f"log holds only {n} complete frames; at least 4 are needed")
+    time_s = log.times_s(PERCEPTION.name)[:n]
+    perceived = {k: log.series(PERCEPTION.name, k)[:n] for k in ("f_aircraft_mps2", "omega_aircraft_radps", "f_simulator_mps2", "omega_simulator_radps")}
+    cue = cue_fidelity_metrics(
+        time_s,
+        aircraft=(perceived["f_aircraft_mps2"], perceived["omega_aircraft_radps"]),
+        simulator=(perceived["f_simulator_mps2"], perceived["omega_simulator_radps"]),
+        config=scenario.perception,
+    )
+    return {
+        "frames_analysed": int(n),
+        "cue_fidelity": cue,
+        "tilt": _tilt_metrics(log, scenario, time_s, n),
+        "envelope": _envelope_metrics(log, scenario, n),
+        "safety_interventions": _interventions(log, n),
+    }
+
+
+def _tilt_metrics(log: RunLog, scenario: Scenario, time_s: np.ndarray, n: int) -> dict[str, Any]:
+    tilt = log.series(CUEING.name, "tilt_rad")[:n]
+    rate = np.gradient(tilt, time_s, axis=0)
+    out: dict[str, Any] = {}
+    thresholds = scenario.perception.omega_threshold_radps
+    for index, axis in enumerate(("roll", "pitch")):
+        events = detect_exceedances(time_s, rate[:, index], float(thresholds[index]))
+        out[axis] = {
+            "max_tilt_deg": float(np.degrees(np.max(np.abs(tilt[:, index])))),
+            "max_tilt_rate_degps": float(np.degrees(np.max(np.abs(rate[:, index])))),
+            "threshold_degps": float(np.degrees(thresholds[index])),
+            "above_threshold_count": int(events.count),
+            "above_threshold_duration_s": float(events.total_duration_s),
+        }
+    return out
+
+
+def _envelope_metrics(log: RunLog, scenario: Scenario, n: int) -> dict[str, Any]:
+    limits = scenario.platform.limits
+    dof_usage = log.series(PLATFORM.name, "dof_usage")[:n]
+    actuator_usage = log.series(PLATFORM.name, "actuator_usage")[:n]
+    velocity_usage = np.abs(log.series(PLATFORM.name, "velocity")[:n]) / np.asarray(limits.velocity)
+    acceleration_usage = np.abs(log.series(PLATFORM.name, "acceleration")[:n]) / np.asarray(limits.acceleration)
+    dt_s = scenario.simulation.dt_s
+    summary = usage_summary(dof_usage, actuator_usage, dt_s=dt_s)
+    rates = usage_summary(velocity_usage, acceleration_usage, dt_s=dt_s)
+    per_dof = {
+        name: {
+            "max_excursion_usage": float(summary.max_dof[i]),
+            "time_above_70pct_excursion_s": float(summary.time_above_dof_s[i]),
+            "max_velocity_usage": float(rates.max_dof[i]),
+            "time_above_70pct_velocity_s": float(rates.time_above_dof_s[i]),
+            "max_acceleration_usage": float(rates.max_actuator[i]),
+            "time_above_70pct_acceleration_s": float(rates.time_above_actuator_s[i]),
+        }
+        for i, name in enumerate(_DOF)
+    }
+    per_leg = {
+        name: {
+            "max_stroke_usage": float(summary.max_actuator[i]),
+            "time_above_70pct_s": float(summary.time_above_actuator_s[i]),
+        }
+        for i, name in enumerate(_LEGS)
+    }
+    peak = max(
+        float(summary.max_dof.max()), float(summary.max_actuator.max()),
+        float(rates.max_dof.max()), float(rates.max_actuator.max()),
+    )
+    return {
+        "recommended_max_usage": RECOMMENDED_MAX_USAGE,
+        "max_usage": peak,
+        "within_recommendation": peak <= RECOMMENDED_MAX_USAGE,
+        "dof": per_dof,
+        "actuators": per_leg,
+    }
+
+
+def _interventions(log: RunLog, n: int) -> dict[str, int]:
+    counts = np.zeros(len(Intervention), dtype=np.int64)
+    for _, message in log.messages[PLATFORM.name][:n]:
+        counts += np.asarray(message["interventions"], dtype=np.int64)
+    return {kind.name.lower(): int(counts[kind]) for kind in Intervention}
+
+
+def dumps(metrics: dict[str, Any]) -> str:
+    """JSON text of a metrics dict (NaN-free: undefined values are null)."""
+    return json.dumps(metrics, indent=2, allow_nan=False) + "\n"
