@@ -1,0 +1,96 @@
+"""Disturbances on the aircraft: wake-vortex encounter (field, decay, strip loads) and gusts.
+
+Blocks step once per frame, ``block.step(motion, time_s) -> ExternalLoads``, and their loads
+add (:class:`SummedDisturbance`). Configuration lives in :mod:`pilsim.scenario.wake`.
+
+Modules, one job each: :mod:`~pilsim.disturbance.atmosphere` (ISA, calibrated to true
+airspeed), :mod:`~pilsim.disturbance.vortex` (pair strength and velocity field),
+:mod:`~pilsim.disturbance.decay` (circulation decay and descent with age),
+:mod:`~pilsim.disturbance.geometry` (frames and encounter geometry),
+:mod:`~pilsim.disturbance.strips` (strip-theory loads and the uniform part),
+:mod:`~pilsim.disturbance.encounter` (the stepped wake block),
+:mod:`~pilsim.disturbance.gust` (discrete 1 - cos gusts), :mod:`~pilsim.disturbance.loads`
+(combining blocks).
+"""
+
+from pilsim.disturbance.atmosphere import (
+    isa_density_kgpm3,
+    isa_temperature_pressure,
+    true_airspeed_mps,
+)
+from pilsim.disturbance.decay import (
+    DecayParameters,
+    circulation_ratio,
+    descent_per_spacing,
+    sarpkaya_onset_t0,
+)
+from pilsim.disturbance.encounter import (
+    WakeDiagnostics,
+    WakeEncounter,
+    WakeEncounterParameters,
+    generator_pair,
+    wake_response,
+)
+from pilsim.disturbance.geometry import EncounterFrame, body_to_ned, encounter_frame
+from pilsim.disturbance.gust import DiscreteGusts, GustParameters, one_minus_cosine_mps
+from pilsim.disturbance.loads import (
+    DisturbanceBlock,
+    SummedDisturbance,
+    sum_loads,
+    zero_loads,
+)
+from pilsim.disturbance.strips import (
+    StripLayout,
+    StripLoads,
+    Surface,
+    cross_plane_strip_loads,
+    panel_strips,
+    strip_loads,
+)
+from pilsim.disturbance.vortex import (
+    LAMB_OSEEN_ALPHA,
+    VortexPair,
+    descent_speed_mps,
+    pair_velocity_mps,
+    root_circulation_m2ps,
+    tangential_velocity_mps,
+    vortex_spacing_m,
+)
+
+__all__ = [
+    "LAMB_OSEEN_ALPHA",
+    "DecayParameters",
+    "DiscreteGusts",
+    "DisturbanceBlock",
+    "EncounterFrame",
+    "GustParameters",
+    "StripLayout",
+    "StripLoads",
+    "SummedDisturbance",
+    "Surface",
+    "VortexPair",
+    "WakeDiagnostics",
+    "WakeEncounter",
+    "WakeEncounterParameters",
+    "body_to_ned",
+    "circulation_ratio",
+    "cross_plane_strip_loads",
+    "descent_per_spacing",
+    "descent_speed_mps",
+    "encounter_frame",
+    "generator_pair",
+    "isa_density_kgpm3",
+    "isa_temperature_pressure",
+    "one_minus_cosine_mps",
+    "pair_velocity_mps",
+    "panel_strips",
+    "root_circulation_m2ps",
+    "sarpkaya_onset_t0",
+    "strip_loads",
+    "sum_loads",
+    "tangential_velocity_mps",
+    "true_airspeed_mps",
+    "vortex_spacing_m",
+    "wake_response",
+    "zero_loads",
+]

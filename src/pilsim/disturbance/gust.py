@@ -1,0 +1,143 @@
+r"""Discrete ``1 - cos`` gusts on any body or earth axis, as a uniform wind for JSBSim.
+
+Each gust is
+
+.. math::
+
+    u(t) = \frac{A}{2}\left(1 - \cos\frac{2\pi (t - t_0)}{T}\right), \quad t_0 \le t \le t_0 + T,
+
+zero outside, peak :math:`A` at :math:`t_0 + T/2`, and :math:`\int u\,dt = A T/2`. A gust given
+by its length :math:`\ell` takes :math:`T = \ell / V`, with the true airspeed :math:`V` of the
+first frame at or after :math:`t_0` (frozen then, so the shape in time stays exactly
+``1 - cos``). Body-axis gusts are turned into NED with the attitude of the current frame, so
+JSBSim sees them along the body axis the aircraft has now.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pilsim.disturbance.atmosphere import true_airspeed_mps
+from pilsim.disturbance.geometry import body_to_ned
+from pilsim.disturbance.loads import zero_vector
+from pilsim.scenario.wake import DiscreteGustConfig, GustAxis, GustConfig
+from pilsim.signals import AircraftMotion, ExternalLoads
+
+_AXIS_INDEX = {
+    GustAxis.BODY_X: 0, GustAxis.BODY_Y: 1, GustAxis.BODY_Z: 2,
+    GustAxis.NORTH: 0, GustAxis.EAST: 1, GustAxis.DOWN: 2,
+}
+_BODY_AXES = frozenset((GustAxis.BODY_X, GustAxis.BODY_Y, GustAxis.BODY_Z))
+
+
+def one_minus_cosine_mps(
+    time_s: np.ndarray | float, *, start_s: float, duration_s: float, amplitude_mps: float
+) -> np.ndarray:
+    """Return the ``1 - cos`` gust velocity at the given times (module docstring).
+
+    Parameters
+    ----------
+    time_s : array_like
+        Times.
+    start_s, duration_s : float
+        Start and whole duration of the gust.
+    amplitude_mps : float
+        Peak velocity.
+    """
+    t = np.asarray(time_s, dtype=float)
+    phase = (t - start_s) / duration_s
+    inside = (phase >= 0.0) & (phase <= 1.0)
+    return np.where(inside, 0.5 * amplitude_mps * (1.0 - np.cos(2.0 * math.pi * phase)), 0.0)
+
+
+@dataclass(frozen=True, slots=True)
+class GustParameters:
+    """The gusts of a :class:`GustConfig`, grouped for one vectorised evaluation.
+
+    Attributes
+    ----------
+    start_s, amplitude_mps : ndarray, shape (n,)
+        Start times and peaks.
+    duration_s : ndarray, shape (n,)
+        Durations; NaN where the gust is given by length and the duration is fixed at its start.
+    length_m : ndarray, shape (n,)
+        Lengths (NaN where a duration is given).
+    body_selector, earth_selector : ndarray, shape (3, n)
+        Column j is the unit vector of gust j's axis in body or NED axes (zero in the other
+        matrix), so the summed gust is ``body_selector @ u`` plus ``earth_selector @ u``.
+    """
+
+    start_s: np.ndarray
+    amplitude_mps: np.ndarray
+    duration_s: np.ndarray
+    length_m: np.ndarray
+    body_selector: np.ndarray
+    earth_selector: np.ndarray
+
+    @classmethod
+    def from_config(cls, config: GustConfig) -> GustParameters:
+        """Collect the gusts of ``config``."""
+        gusts: tuple[DiscreteGustConfig, ...] = config.gusts
+        nan = math.nan
+        body, earth = np.zeros((3, len(gusts))), np.zeros((3, len(gusts)))
+        for column, gust in enumerate(gusts):
+            (body if gust.axis in _BODY_AXES else earth)[_AXIS_INDEX[gust.axis], column] = 1.0
+        return cls(
+            start_s=np.array([g.start_s for g in gusts], dtype=float),
+            amplitude_mps=np.array([g.amplitude_mps for g in gusts], dtype=float),
+            duration_s=np.array([nan if g.duration_s is None else g.duration_s for g in gusts], dtype=float),
+            length_m=np.array([nan if g.length_m is None else g.length_m for g in gusts], dtype=float),
+            body_selector=body,
+            earth_selector=earth,
+        )
+
+
+class DiscreteGusts:
+    """Stepped block: the sum of the configured ``1 - cos`` gusts as a wind, no force or moment.
+
+    Parameters
+    ----------
+    params : GustParameters
+        The gusts.
+
+    Attributes
+    ----------
+    duration_s : ndarray, shape (n,)
+        State: each gust's duration, fixed at its start for gusts given by length.
+    wind_ned_mps : ndarray, shape (3,)
+        The last wind returned (diagnostics).
+    """
+
+    def __init__(self, params: GustParameters) -> None:
+        self.params = params
+        self.duration_s = params.duration_s.copy()
+        self.wind_ned_mps = zero_vector()
+
+    @classmethod
+    def from_config(cls, config: GustConfig) -> DiscreteGusts:
+        """Build the block from ``[disturbance.gust]``."""
+        return cls(GustParameters.from_config(config))
+
+    def reset(self) -> None:
+        """Forget the durations fixed at gust starts."""
+        self.duration_s = self.params.duration_s.copy()
+        self.wind_ned_mps = zero_vector()
+
+    def step(self, motion: AircraftMotion, time_s: float) -> ExternalLoads:
+        """Return the gust wind (NED) at ``time_s``, with zero force and moment."""
+        p = self.params
+        wind = zero_vector()
+        if p.start_s.size:
+            pending = np.isnan(self.duration_s) & (time_s >= p.start_s)
+            if pending.any():
+                speed_mps = true_airspeed_mps(motion.calibrated_airspeed_mps, motion.altitude_m)
+                self.duration_s = np.where(pending, p.length_m / max(speed_mps, 1e-6), self.duration_s)
+            # Not yet started gusts of unknown duration contribute zero: phase < 0 there.
+            duration = np.where(np.isnan(self.duration_s), 1.0, self.duration_s)
+            u = one_minus_cosine_mps(time_s, start_s=p.start_s, duration_s=duration, amplitude_mps=p.amplitude_mps)
+            wind = p.earth_selector @ u + body_to_ned(motion.attitude_rad) @ (p.body_selector @ u)
+        self.wind_ned_mps = wind
+        return ExternalLoads(force_body_n=zero_vector(), moment_body_nm=zero_vector(), wind_ned_mps=wind)
