@@ -29,7 +29,7 @@ class _NullRecorder:
 
 
 def _bare_jsbsim(prepared, n_frames: int) -> float:
-    fdm = prepared.stages[1].flight._fdm  # the same trimmed instance, stepped alone
+    fdm = next(s for s in prepared.stages if s.name == 'flight').flight._fdm  # the same trimmed instance, stepped alone
     start = time.perf_counter()
     for _ in range(n_frames):
         fdm.run()

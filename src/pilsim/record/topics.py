@@ -167,7 +167,27 @@ PERCEPTION = Topic(
     ),
 )
 
-ALL_TOPICS: tuple[Topic, ...] = (AIRCRAFT_STATE, CONTROLS, LIVE_INPUT, CUEING, PLATFORM, PERCEPTION)
+WAKE = Topic(
+    name="/disturbance/wake",
+    schema_name="pilsim.WakeDiagnostics",
+    schema=_object(
+        "Wake-vortex encounter: follower relative to the vortex pair, induced velocity, loads",
+        {
+            "time_s": _number("Simulation time, s"),
+            "age_s": _number("Vortex age, s"),
+            "circulation_m2ps": _number("Circulation of each vortex, m^2/s"),
+            "port_offset_m": _vector(2, "CG from the port core: lateral (generator's right), vertical (down), m"),
+            "starboard_offset_m": _vector(2, "CG from the starboard core: lateral, vertical, m"),
+            "induced_cg_body_mps": _vector(3, "Induced velocity at the CG, body axes, m/s"),
+            "wind_ned_mps": _vector(3, "Uniform part handed to JSBSim as wind, NED, m/s"),
+            "force_body_n": _vector(3, "Strip force (non-uniform part), body axes, N"),
+            "moment_body_nm": _vector(3, "Strip moments L, M, N, N m"),
+            "moment_by_surface_nm": {"type": "array", "description": "Moments of wing, tailplane, fin (3x3), N m"},
+        },
+    ),
+)
+
+ALL_TOPICS: tuple[Topic, ...] = (WAKE, AIRCRAFT_STATE, CONTROLS, LIVE_INPUT, CUEING, PLATFORM, PERCEPTION)
 
 
 def aircraft_state_message(motion: AircraftMotion) -> dict[str, Any]:

@@ -1,4 +1,5 @@
-"""Configuration of the atmosphere's disturbances: steady wind and JSBSim's Dryden turbulence."""
+"""Configuration of the atmosphere's disturbances: steady wind, JSBSim's Dryden turbulence,
+the wake-vortex encounter and discrete gusts."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ from enum import Enum
 from pydantic import Field
 
 from pilsim.scenario.base import ConfigModel
+from pilsim.scenario.wake import DiscreteGustConfig, WakeConfig
 from pilsim.units import KT_TO_MPS
 
 
@@ -52,3 +54,5 @@ class DisturbanceConfig(ConfigModel):
 
     wind: SteadyWindConfig = SteadyWindConfig()
     turbulence: TurbulenceConfig = TurbulenceConfig()
+    wake: WakeConfig = Field(default_factory=WakeConfig, description="Wake-vortex encounter ([disturbance.wake]).")
+    gusts: tuple[DiscreteGustConfig, ...] = Field((), description="Discrete 1-cos gusts ([[disturbance.gusts]]).")

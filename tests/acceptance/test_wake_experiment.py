@@ -1,0 +1,64 @@
+"""The default wake-vortex experiment: the unflown aircraft rolls with the vortex, the pilot limits it."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import pytest
+
+from pilsim.record import read_log
+from pilsim.record.topics import AIRCRAFT_STATE, WAKE
+from pilsim.runner import execute, prepare_run
+from pilsim.scenario import load_scenario
+from tests.conftest import EXPERIMENTS
+
+EXPERIMENT = EXPERIMENTS / "wake-encounter.toml"
+
+
+def _run(tmp_path, pilot_kind: str):
+    text = EXPERIMENT.read_text().replace('kind = "synthetic"', f'kind = "{pilot_kind}"')
+    path = tmp_path / f"wake-{pilot_kind}.toml"
+    path.write_text(text)
+    prepared = prepare_run(load_scenario(path), path)
+    stream = io.BytesIO()
+    try:
+        result = execute(prepared, stream)
+    finally:
+        prepared.close()
+    assert result.status.value == "completed", result.detail
+    out = tmp_path / f"{pilot_kind}.mcap"
+    out.write_bytes(stream.getvalue())
+    return read_log(out), result
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("wake")
+    return {kind: _run(tmp, kind) for kind in ("scripted", "synthetic")}
+
+
+def test_unflown_aircraft_rolls_with_the_vortex_it_meets(runs):
+    log, _ = runs["scripted"]
+    moment = log.series(WAKE.name, "moment_body_nm")[:, 0]
+    port = log.series(WAKE.name, "port_offset_m")
+    starboard = log.series(WAKE.name, "starboard_offset_m")
+    bank = log.series(AIRCRAFT_STATE.name, "attitude_rad")[:, 0]
+    k = int(np.argmax(np.abs(moment)))
+    nearest_is_port = np.hypot(*port[k]) < np.hypot(*starboard[k])
+    # Seen from behind the port vortex turns clockwise (rolls right, +), the starboard one
+    # counter-clockwise (rolls left, -): the strongest rolling moment has the sign of the core met.
+    expected = 1.0 if nearest_is_port else -1.0
+    assert np.sign(moment[k]) == expected
+    j = int(np.argmax(np.abs(bank)))
+    assert np.sign(bank[j]) == expected
+    assert np.degrees(abs(bank[j])) > 45.0
+
+
+def test_synthetic_pilot_keeps_peak_bank_lower(runs):
+    unflown = runs["scripted"][1].stage_metrics["flight"]["task"]
+    flown = runs["synthetic"][1].stage_metrics["flight"]["task"]
+    print(f"peak bank: unflown {unflown['peak_bank_deg']:.1f} deg, synthetic pilot {flown['peak_bank_deg']:.1f} deg")
+    assert flown["peak_bank_deg"] < 0.6 * unflown["peak_bank_deg"]
+    assert flown["time_to_recover_s"] < 15.0
+    assert unflown["time_to_recover_s"] == float("inf")
