@@ -7,6 +7,7 @@ Exit codes: 0 success; 1 a run that failed or diverged after it started (its log
 from __future__ import annotations
 
 import json
+import math
 import sys
 from datetime import datetime
 from pathlib import Path
@@ -79,7 +80,8 @@ def run(scenario_file: Path, out_dir: Path | None, realtime: bool, duration_s: f
     finally:
         prepared.close()
     metrics = {"scenario": scenario.name, "scenario_file": str(scenario_file), **result.as_dict()}
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    metrics.update(_log_metrics(out / "run.mcap"))
+    (out / "metrics.json").write_text(json.dumps(_finite(metrics), indent=2, allow_nan=False) + "\n")
     line = (
         f"{result.status.value}: {result.frames} frames, {result.sim_time_s:.1f} s simulated in "
         f"{result.wall_time_s:.2f} s ({result.realtime_factor:.1f}x real time) -> {out}"
@@ -90,6 +92,28 @@ def run(scenario_file: Path, out_dir: Path | None, realtime: bool, duration_s: f
     click.echo(f"{line}\npil: {result.status.value}: {result.reason}: {result.detail}", err=True)
     code = EXIT_INTERRUPTED if result.status is RunStatus.INTERRUPTED else EXIT_FAILED
     raise click.exceptions.Exit(code)
+
+
+def _finite(value):
+    """The same data with NaN and infinities as null (JSON has no such numbers)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    return value
+
+
+def _log_metrics(path: Path) -> dict:
+    """Cue-fidelity and envelope metrics from the finished log (empty if it has too few frames)."""
+    from pilsim.record import LogError, read_log
+    from pilsim.report import run_metrics
+
+    try:
+        return run_metrics(read_log(path))
+    except LogError as exc:
+        return {"log_metrics_error": str(exc)}
 
 
 if __name__ == "__main__":  # pragma: no cover

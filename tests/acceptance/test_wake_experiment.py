@@ -61,4 +61,5 @@ def test_synthetic_pilot_keeps_peak_bank_lower(runs):
     print(f"peak bank: unflown {unflown['peak_bank_deg']:.1f} deg, synthetic pilot {flown['peak_bank_deg']:.1f} deg")
     assert flown["peak_bank_deg"] < 0.6 * unflown["peak_bank_deg"]
     assert flown["time_to_recover_s"] < 15.0
-    assert unflown["time_to_recover_s"] == float("inf")
+    assert unflown["left_band"] and not unflown["recovered"] and unflown["time_to_recover_s"] is None
+    assert flown["recovered"]

@@ -163,4 +163,6 @@ def test_bank_task_metrics():
     assert m["peak_bank_deg"] == pytest.approx(20.0, rel=1e-4)
     # |bank| > 5 deg while exp(-(t-3)^2) > 0.25: |t - 3| < sqrt(ln 4) = 1.1774.
     assert m["time_to_recover_s"] == pytest.approx(2 * np.sqrt(np.log(4.0)), abs=0.02)
-    assert bank_task_metrics(t, 0 * t, 0 * t, 0 * t)["time_to_recover_s"] is None
+    assert m["left_band"] and m["recovered"]
+    calm = bank_task_metrics(t, 0 * t, 0 * t, 0 * t)
+    assert calm["time_to_recover_s"] is None and not calm["left_band"] and calm["recovered"]

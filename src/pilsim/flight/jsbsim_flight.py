@@ -140,8 +140,8 @@ class JSBSimFlight:
         if turbulence.severity is not TurbulenceSeverity.OFF:
             fdm["atmosphere/randomseed"] = seed
             fdm["atmosphere/turb-type"] = 3
-            fdm["turbulence/milspec/windspeed_at_20ft_AGL-fps"] = turbulence.wind_at_20ft_kt * KT_TO_MPS * _MPS_TO_FPS
-            fdm["turbulence/milspec/severity"] = JSBSIM_SEVERITY_CODE[turbulence.severity]
+            fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = turbulence.wind_at_20ft_kt * KT_TO_MPS * _MPS_TO_FPS
+            fdm["atmosphere/turbulence/milspec/severity"] = JSBSIM_SEVERITY_CODE[turbulence.severity]
         return lines
 
     # -- stepping -----------------------------------------------------------------------------

@@ -29,19 +29,17 @@ def bank_task_metrics(
     -------
     dict
         ``peak_bank_deg`` (largest |bank|), ``rms_bank_error_deg``, ``peak_roll_rate_degps``,
-        ``time_to_recover_s`` (from the first exit of the band to the last re-entry that stays
-        in; None if never out; ``inf`` if still out at the end), ``aileron_rms`` and
+        ``left_band`` (bank ever outside the recovery band), ``recovered`` (back in the band at
+        the end, to stay), ``time_to_recover_s`` (from the first exit of the band to the last
+        re-entry; None if it never left or never recovered), ``aileron_rms`` and
         ``aileron_rate_rms_per_s`` (control activity).
     """
     if len(time_s) == 0:
         return {}
     error = bank_rad - target_bank_rad
     outside = np.abs(error) > recovery_band_rad
-    if not outside.any():
-        recover: float | None = None
-    elif outside[-1]:
-        recover = float("inf")
-    else:
+    recover: float | None = None
+    if outside.any() and not outside[-1]:
         first_out = int(np.argmax(outside))
         last_out = len(outside) - 1 - int(np.argmax(outside[::-1]))
         recover = float(time_s[last_out + 1] - time_s[first_out])
@@ -51,6 +49,8 @@ def bank_task_metrics(
         "peak_bank_deg": float(np.degrees(np.max(np.abs(bank_rad)))),
         "rms_bank_error_deg": float(np.degrees(np.sqrt(np.mean(error**2)))),
         "peak_roll_rate_degps": float(np.degrees(np.max(np.abs(roll_rate_radps)))),
+        "left_band": bool(outside.any()),
+        "recovered": bool(not outside[-1]),
         "time_to_recover_s": recover,
         "aileron_rms": float(np.sqrt(np.mean(aileron**2))),
         "aileron_rate_rms_per_s": float(np.sqrt(np.mean(rate**2))),

@@ -1,0 +1,50 @@
+"""Every shipped experiment runs; turbulence is seeded; the joystick log drives the controls."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from pilsim.cli import main
+from pilsim.record import read_log
+from pilsim.record.topics import AIRCRAFT_STATE, CONTROLS
+from tests.conftest import EXPERIMENTS
+
+RUNNABLE = sorted(p for p in EXPERIMENTS.glob("*.toml") if not p.name.startswith(("identify", "tune", "omct", "sweep")))
+
+
+@pytest.mark.parametrize("path", RUNNABLE, ids=lambda p: p.stem)
+def test_experiment_runs(tmp_path, path):
+    result = CliRunner().invoke(main, ["run", str(path), "--out", str(tmp_path), "--duration", "4"])
+    assert result.exit_code == 0, result.output
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["status"] == "completed"
+    assert metrics["envelope"]["max_usage"] <= 1.0
+    assert set(metrics["cue_fidelity"]["axes"]) == {"x", "y", "z", "roll", "pitch", "yaw"}
+
+
+def test_turbulence_is_seeded(tmp_path, write_scenario):
+    text = (EXPERIMENTS / "turbulent-approach.toml").read_text()
+    logs = {}
+    for name, seed in (("a", 7), ("b", 7), ("c", 8)):
+        path = write_scenario(text.replace("seed = 7", f"seed = {seed}"), name=f"{name}.toml")
+        assert CliRunner().invoke(main, ["run", str(path), "--out", str(tmp_path / name), "--duration", "10"]).exit_code == 0
+        logs[name] = (tmp_path / name / "run.mcap").read_bytes()
+    assert logs["a"] == logs["b"]
+    assert logs["a"] != logs["c"]
+    bank = read_log(tmp_path / "a" / "run.mcap").series(AIRCRAFT_STATE.name, "attitude_rad")[:, 0]
+    assert np.degrees(np.ptp(bank)) > 0.5  # moderate turbulence moves the aircraft
+
+
+def test_joystick_replay_follows_the_log(tmp_path):
+    result = CliRunner().invoke(main, ["run", str(EXPERIMENTS / "joystick-replay.toml"), "--out", str(tmp_path), "--duration", "6"])
+    assert result.exit_code == 0, result.output
+    aileron = read_log(tmp_path / "run.mcap").series(CONTROLS.name, "input.aileron")
+    # The stick log holds a +300/-300 roll doublet from 3 to 5 s (deadband 0.02 rescales 0.3).
+    expected = (0.3 - 0.02) / 0.98
+    assert aileron[int(3.5 * 120)] == pytest.approx(expected, abs=1e-6)
+    assert aileron[int(4.5 * 120)] == pytest.approx(-expected, abs=1e-6)
+    assert aileron[int(1.0 * 120)] == 0.0
