@@ -94,6 +94,78 @@ def run(scenario_file: Path, out_dir: Path | None, realtime: bool, duration_s: f
     raise click.exceptions.Exit(code)
 
 
+@main.command()
+@click.argument("config_file", type=click.Path(path_type=Path))
+@click.option("--out", "out_dir", type=click.Path(path_type=Path, file_okay=False), default=None,
+              help="Output folder (default runs/<name>-<timestamp>/).")
+def identify(config_file: Path, out_dir: Path | None) -> None:
+    """Describing functions, delays and a platform model from harmonic tests (CONFIG_FILE, TOML).
+
+    Writes describing_functions.json/.csv, describing_functions.md, bode_<path>.png/.html and
+    platform_fit.toml (a [platform.dynamics] table that pil run accepts).
+    """
+    from pilsim.errors import SetupError
+    from pilsim.ident import IdentificationError
+    from pilsim.ident.recorded import read_recordings
+    from pilsim.ident.session import run_identification
+    from pilsim.scenario import read_toml, validate_model
+    from pilsim.scenario.identify import IdentifyConfig, SourceKind
+
+    try:
+        data = read_toml(config_file)
+        data.setdefault("name", config_file.stem)
+        config = validate_model(IdentifyConfig, data, source=str(config_file))
+        recordings = None
+        if config.source.kind is not SourceKind.MODEL:
+            recordings = read_recordings(config, config_file.parent)
+        result = run_identification(config, recordings)
+    except ConfigError as exc:
+        raise _bad_input(str(exc)) from None
+    except SetupError as exc:
+        raise _bad_input(f"{config_file}: {exc.key}: {exc.problem}") from None
+    except IdentificationError as exc:
+        raise _bad_input(f"{config_file}: excitation: {exc}") from None
+    out = out_dir or Path("runs") / f"{config.name}-{datetime.now():%Y%m%d-%H%M%S}"
+    _write_identification(out, config, result)
+    for key, fit in result.fits.items():
+        m = fit.model
+        click.echo(f"{key:16s} f_n {m.natural_frequency_hz:.3f} Hz  zeta {m.damping:.3f}  gain {m.gain:.3f}  "
+                   f"delay {m.delay_s * 1e3:.1f} ms  VAF {fit.variance_accounted_for:.4f}")
+    if "command_delay_s" in result.delays:
+        d = result.delays
+        click.echo(f"command delay tau1 {d['command_delay_s'] * 1e3:.1f} ms (configured {d['command_delay_configured_s'] * 1e3:.1f}), "
+                   f"measurement delay tau2 {d['measurement_delay_s'] * 1e3:.1f} ms (configured {d['measurement_delay_configured_s'] * 1e3:.1f})")
+    click.echo(f"identified {len(result.describing)} describing functions -> {out}")
+
+
+def _write_identification(out: Path, config, result) -> None:
+    from pilsim.ident import write_describing_functions_csv, write_describing_functions_json
+    from pilsim.ident.plots import write_bode_html, write_bode_png
+    from pilsim.ident.summary import markdown_table, platform_dynamics_toml
+
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise _bad_input(f"{out}: cannot write output: {exc.strerror or exc}") from None
+    metadata = {"name": config.name, "config": config.model_dump(mode="json"), "delays": _finite(result.delays)}
+    with (out / "describing_functions.json").open("w") as stream:
+        write_describing_functions_json(stream, result.describing, fits=result.fits, metadata=metadata)
+    with (out / "describing_functions.csv").open("w") as stream:
+        write_describing_functions_csv(stream, result.describing)
+    (out / "describing_functions.md").write_text(markdown_table(result))
+    (out / "platform_fit.toml").write_text(platform_dynamics_toml(config, result))
+    for path in sorted({key.split("/")[0] for key in result.describing}):
+        channels = {k.split("/")[1]: v for k, v in result.describing.items() if k.split("/")[0] == path}
+        fits = {k.split("/")[1]: v for k, v in result.fits.items() if k.split("/")[0] == path}
+        title = {"total": "H_ca+p, cueing + platform", "cueing": "H_ca, cueing algorithm",
+                 "platform": "H_p, platform (direct position path)",
+                 "platform_eq10": "H_p = H_ca^-1 H_ca+p (Eq. 10)"}.get(path, path)
+        with (out / f"bode_{path}.png").open("wb") as stream:
+            write_bode_png(stream, channels, fits=fits or None, title=title)
+        with (out / f"bode_{path}.html").open("w") as stream:
+            write_bode_html(stream, channels, fits=fits or None, title=title)
+
+
 def _finite(value):
     """The same data with NaN and infinities as null (JSON has no such numbers)."""
     if isinstance(value, float):

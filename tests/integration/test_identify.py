@@ -1,0 +1,162 @@
+"""`pil identify` on the simulated motion system and on recorded data (CSV, MCAP)."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from pilsim.cli import main
+from pilsim.ident.session import excitation_for, run_identification, simulate
+from pilsim.scenario import validate_model
+from pilsim.scenario.identify import IdentifyConfig, IdentPath
+
+SMALL = """
+name = "small"
+rate_hz = 120.0
+[excitation]
+harmonics = [2, 10, 50]
+hold_s = 19.0
+[[tests]]
+path = "total"
+channels = ["heave", "roll"]
+[[tests]]
+path = "cueing"
+channels = ["heave", "roll"]
+[[tests]]
+path = "platform"
+channels = ["heave", "roll"]
+"""
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("ident")
+    config_file = tmp / "small.toml"
+    config_file.write_text(SMALL)
+    result = CliRunner().invoke(main, ["identify", str(config_file), "--out", str(tmp / "out")])
+    assert result.exit_code == 0, result.output
+    return tmp / "out", result.output
+
+
+def test_outputs_are_written(small_run):
+    out, text = small_run
+    for name in ("describing_functions.json", "describing_functions.csv", "describing_functions.md", "platform_fit.toml",
+                 "bode_total.png", "bode_platform.png", "bode_platform_eq10.png", "bode_cueing.html"):
+        assert (out / name).stat().st_size > 200, name
+    data = json.loads((out / "describing_functions.json").read_text())
+    assert set(data["channels"]) >= {"total/heave", "platform/roll", "platform_eq10/heave"}
+    rows = list(csv.DictReader((out / "describing_functions.csv").open()))
+    assert len(rows) == 8 * 3  # four paths x two channels x three frequencies
+    assert "platform/heave" in text
+
+
+def test_fit_recovers_the_platform_model(small_run):
+    out, _ = small_run
+    data = json.loads((out / "describing_functions.json").read_text())
+    for channel in ("heave", "roll"):
+        model = data["fits"][f"platform/{channel}"]["model"]
+        assert model["natural_frequency_hz"] == pytest.approx(1.0, rel=0.02)
+        assert model["damping"] == pytest.approx(0.35, rel=0.02)
+        assert model["gain"] == pytest.approx(1.0, rel=0.02)
+    import tomllib
+
+    fitted = tomllib.loads((out / "platform_fit.toml").read_text())["platform"]["dynamics"]
+    assert fitted["natural_frequency_hz"][2] == pytest.approx(1.0, rel=0.02)
+
+
+def test_delays_within_one_sample(small_run):
+    out, _ = small_run
+    delays = json.loads((out / "describing_functions.json").read_text())["metadata"]["delays"]
+    dt = delays["sample_period_s"]
+    assert abs(delays["command_delay_s"] - delays["command_delay_configured_s"]) <= dt
+    assert abs(delays["measurement_delay_s"] - delays["measurement_delay_configured_s"]) <= dt
+
+
+def test_eq10_matches_the_direct_platform_path(small_run):
+    out, _ = small_run
+    channels = json.loads((out / "describing_functions.json").read_text())["channels"]
+    for channel in ("heave", "roll"):
+        direct, eq10 = channels[f"platform/{channel}"], channels[f"platform_eq10/{channel}"]
+        assert np.allclose(eq10["magnitude"], direct["magnitude"], rtol=0.01)
+        assert np.allclose(eq10["phase_deg"], direct["phase_deg"], atol=1.0)
+
+
+def test_recorded_csv_gives_the_same_result(tmp_path):
+    config = validate_model(IdentifyConfig, {"excitation": {"harmonics": [2, 10], "hold_s": 19.0},
+                                             "tests": [{"path": "platform", "channels": ["sway"]}],
+                                             "delays": {"enabled": False}}, source="test")
+    test = config.tests[0]
+    excitation = excitation_for(config, test, "sway")
+    recording = simulate(config, test, "sway", excitation)
+    data = tmp_path / "bench.csv"
+    with data.open("w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(["time_s", "cmd_y_m", "acc_y_mps2"])
+        for t, u, y in zip(excitation.time_s, recording.input, recording.output):
+            writer.writerow([repr(float(t)), repr(float(u)), repr(float(y))])
+    text = (
+        '[excitation]\nharmonics = [2, 10]\nhold_s = 19.0\n[delays]\nenabled = false\n'
+        '[[tests]]\npath = "platform"\nchannels = ["sway"]\n'
+        '[source]\nkind = "csv"\nfile = "bench.csv"\n'
+        '[source.columns.platform.sway]\ninput = "cmd_y_m"\noutput = "acc_y_mps2"\ninput_kind = "position"\noutput_kind = "acceleration"\n'
+    )
+    config_file = tmp_path / "bench.toml"
+    config_file.write_text(text)
+    result = CliRunner().invoke(main, ["identify", str(config_file), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 0, result.output
+    measured = json.loads((tmp_path / "out" / "describing_functions.json").read_text())["channels"]["platform/sway"]
+    model = run_identification(config).describing["platform/sway"]
+    assert np.allclose(measured["magnitude"], model.magnitude, rtol=1e-9)
+    # Bad recorded data: a missing column, a short record, another sample rate.
+    for old, new, fragment in (
+        ('output = "acc_y_mps2"', 'output = "acc_z"', "source.columns.platform.sway.output"),
+        ('hold_s = 19.0', 'hold_s = 30.0', "the test needs"),
+        ('hold_s = 19.0\n', 'hold_s = 19.0\n[foo]\n', "foo: unknown key"),
+    ):
+        config_file.write_text(text.replace(old, new))
+        bad = CliRunner().invoke(main, ["identify", str(config_file), "--out", str(tmp_path / "bad")])
+        assert bad.exit_code == 2 and fragment in bad.output, bad.output
+    config_file.write_text("rate_hz = 100.0\n" + text)
+    bad = CliRunner().invoke(main, ["identify", str(config_file), "--out", str(tmp_path / "bad")])
+    assert bad.exit_code == 2 and ("whole number" in bad.output or "100 Hz" in bad.output), bad.output
+
+
+def test_frequencies_that_do_not_fit_the_window(tmp_path):
+    config_file = tmp_path / "odd.toml"
+    config_file.write_text("rate_hz = 70.0\n[[tests]]\npath = \"cueing\"\nchannels = [\"heave\"]\n")
+    result = CliRunner().invoke(main, ["identify", str(config_file), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 2
+    assert "excitation" in result.output and "Traceback" not in result.output
+    assert not (tmp_path / "out").exists()
+
+
+def test_recorded_mcap_source(tmp_path):
+    from pilsim.record import McapRecorder
+    from pilsim.record.topics import Topic
+    from pilsim.scenario.record import RecordConfig
+
+    config = validate_model(IdentifyConfig, {"excitation": {"harmonics": [5], "hold_s": 19.0},
+                                             "tests": [{"path": "platform", "channels": ["roll"]}],
+                                             "delays": {"enabled": False}, "fit": {"enabled": False}}, source="test")
+    test = config.tests[0]
+    excitation = excitation_for(config, test, "roll")
+    recording = simulate(config, test, "roll", excitation)
+    topic = Topic("/bench/roll", "bench.Roll", {"type": "object"})
+    with (tmp_path / "bench.mcap").open("wb") as stream, McapRecorder(stream, RecordConfig(), library="test", topics=(topic,)) as rec:
+        for k, (u, y) in enumerate(zip(recording.input, recording.output)):
+            rec.write(topic.name, round(k * 1e9 / 120.0), {"cmd": [0.0, 0.0, 0.0, float(u)], "rate": float(y)})
+    (tmp_path / "bench.toml").write_text(
+        '[excitation]\nharmonics = [5]\nhold_s = 19.0\n[delays]\nenabled = false\n[fit]\nenabled = false\n'
+        '[[tests]]\npath = "platform"\nchannels = ["roll"]\n'
+        '[source]\nkind = "mcap"\nfile = "bench.mcap"\n'
+        '[source.columns.platform.roll]\ninput = "/bench/roll:cmd[3]"\noutput = "/bench/roll:rate"\n'
+        'input_kind = "position"\noutput_kind = "velocity"\n'
+    )
+    result = CliRunner().invoke(main, ["identify", str(tmp_path / "bench.toml"), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 0, result.output
+    measured = json.loads((tmp_path / "out" / "describing_functions.json").read_text())["channels"]["platform/roll"]
+    assert np.allclose(measured["magnitude"], run_identification(config).describing["platform/roll"].magnitude, rtol=1e-9)
