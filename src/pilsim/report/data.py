@@ -21,7 +21,7 @@ from pilsim.perception import (
 )
 from pilsim.perception.schema import AXES, LINEAR_AXES
 from pilsim.platform import RECOMMENDED_MAX_USAGE
-from pilsim.record import RunLog
+from pilsim.record import LogError, RunLog
 from pilsim.record.topics import AIRCRAFT_STATE, CONTROLS, CUEING, PERCEPTION, PLATFORM
 from pilsim.report.run_metrics import require_topics
 from pilsim.scenario.model import Scenario
@@ -103,7 +103,7 @@ class TiltData:
     angle_deg: np.ndarray
     rate_degps: np.ndarray
     rate_threshold_degps: np.ndarray
-    above_spans_s: tuple[np.ndarray, np.ndarray]
+    above_spans_s: tuple[np.ndarray, ...]
 
 
 @dataclass(frozen=True)
@@ -170,20 +170,22 @@ def _cue_traces(log: RunLog, scenario: Scenario, time_s: np.ndarray, n: int) -> 
 
     f_a, f_s = series("f_aircraft_mps2"), series("f_simulator_mps2")
     # Same trim reference as the metrics: each stream's own first sample.
-    aircraft = np.hstack([f_a - f_a[0], np.degrees(series("omega_aircraft_radps"))])
-    simulator = np.hstack([f_s - f_s[0], np.degrees(series("omega_simulator_radps"))])
-    thresholds = np.concatenate([config.f_threshold_mps2, np.degrees(config.omega_threshold_radps)])
+    aircraft = np.hstack([f_a - f_a[0], series("omega_aircraft_radps")])
+    simulator = np.hstack([f_s - f_s[0], series("omega_simulator_radps")])
+    thresholds = config.f_threshold_mps2 + config.omega_threshold_radps
     traces = []
     for i, axis in enumerate(AXES):
+        # Events are found in SI, exactly as the metrics find them; only the display is in deg/s.
         a, s, thr = aircraft[:, i], simulator[:, i], float(thresholds[i])
         rule = {"threshold": thr, "min_duration_s": config.min_cue_duration_s}
+        scale = 1.0 if axis in LINEAR_AXES else float(np.degrees(1.0))
         traces.append(CueAxisTrace(
             axis=axis,
             label=_AXIS_LABELS[axis],
             unit="m/s²" if axis in LINEAR_AXES else "deg/s",
-            aircraft=a,
-            simulator=s,
-            threshold=thr,
+            aircraft=a * scale,
+            simulator=s * scale,
+            threshold=thr * scale,
             false_spans_s=_spans(detect_false_cues(time_s, a, s, **rule)),
             missing_spans_s=_spans(detect_missing_cues(time_s, a, s, **rule)),
         ))
@@ -207,7 +209,7 @@ def _tilt(log: RunLog, scenario: Scenario, time_s: np.ndarray, n: int) -> TiltDa
         angle_deg=np.degrees(tilt_rad),
         rate_degps=np.degrees(rate_radps),
         rate_threshold_degps=np.degrees(thresholds_radps),
-        above_spans_s=spans,  # type: ignore[arg-type]
+        above_spans_s=spans,
     )
 
 
@@ -247,10 +249,12 @@ def report_data(log: RunLog, scenario: Scenario) -> ReportData:
     Raises
     ------
     pilsim.record.LogError
-        The log lacks (or holds no messages of) a required topic.
+        The log lacks (or holds no messages of) a required topic, or holds under 4 frames.
     """
     require_topics(log, (PERCEPTION.name, CUEING.name, PLATFORM.name))
     n = frames_in(log)
+    if n < 4:
+        raise LogError(f"log holds only {n} complete frames; at least 4 are needed")
     time_s = log.times_s(PERCEPTION.name)[:n]
     geometry = scenario.platform.hexapod_geometry()
     legs_m = log.series(PLATFORM.name, "leg_length_m")[:n]
@@ -275,5 +279,5 @@ def report_data(log: RunLog, scenario: Scenario) -> ReportData:
         tilt=_tilt(log, scenario, time_s, n),
         context=_context(log, n),
         frames=n,
-        expected_frames=int(round(sim.duration_s * sim.rate_hz)),
+        expected_frames=round(sim.duration_s * sim.rate_hz),
     )

@@ -89,7 +89,7 @@ def _cue_figure(time_s: np.ndarray, traces: Sequence[CueAxisTrace], title: str) 
         Patch(color=_FALSE, alpha=0.35, label="false cue"),
         Patch(color=_MISSING, alpha=0.45, label="missing cue"),
     ]
-    fig.legend(handles=handles, loc="outside upper right", ncols=5, fontsize=9, frameon=False)
+    fig.legend(handles=handles, loc="outside lower center", ncols=5, fontsize=9, frameon=False)
     _title(fig, title)
     return fig
 
@@ -139,7 +139,7 @@ def pose_figure(data: ReportData) -> Figure:
         Line2D([], [], color=_RECOMMENDED, linewidth=1.0, linestyle="--",
                label=f"{100 * pose.recommended_usage:.0f} % of limit (paper §4.2)"),
     ]
-    fig.legend(handles=handles, loc="outside upper right", ncols=4, fontsize=9, frameon=False)
+    fig.legend(handles=handles, loc="outside lower center", ncols=4, fontsize=9, frameon=False)
     _title(fig, "Platform pose against excursion limits")
     return fig
 
@@ -159,8 +159,7 @@ def stroke_figure(data: ReportData) -> Figure:
     peak = float(np.max(np.abs(data.stroke_usage)))
     _corner(ax, f"peak {100.0 * peak:.1f} % of stroke   dashed: "
                 f"{100 * data.pose.recommended_usage:.0f} %   solid: stroke end")
-    ax.legend(loc="center left", bbox_to_anchor=(1.0, 0.5),
-              fontsize=8.5, frameon=False)
+    fig.legend(loc="outside lower center", ncols=6, fontsize=9, frameon=False)
     _title(fig, "Actuator stroke usage")
     return fig
 
@@ -190,7 +189,7 @@ def tilt_figure(data: ReportData) -> Figure:
         Patch(color=_BAND, label="± rotational perception threshold"),
         Patch(color=_FALSE, alpha=0.35, label="rate above threshold"),
     ]
-    fig.legend(handles=handles, loc="outside upper right", ncols=3, fontsize=9, frameon=False)
+    fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=9, frameon=False)
     _title(fig, "Tilt coordination")
     return fig
 
@@ -210,7 +209,7 @@ def context_figure(data: ReportData) -> Figure:
         for k, name in enumerate(names):
             ax.plot(data.time_s, values[:, k], linewidth=1.0, color=f"C{k}", label=name)
         ax.set_ylabel(ylabel, fontsize=_LABEL_PT)
-        ax.legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=8.5, frameon=False)
+        ax.legend(loc="upper right", ncols=len(names), fontsize=8.5, framealpha=0.85)
     axes[-1, 0].set_xlabel("time [s]", fontsize=_LABEL_PT)
     axes[-1, 0].set_xlim(data.time_s[0], data.time_s[-1])
     _title(fig, "Aircraft motion and pilot inputs (context)")

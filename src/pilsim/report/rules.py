@@ -119,7 +119,9 @@ LAG = Rule(
 )
 TILT_RATE = Rule(
     metric="Tilt-coordination rate: peak |tilt rate| / rotational perception threshold",
-    pass_limit=1.0, warn_limit=1.25, display_scale=100.0, display_unit="%",
+    # The rate limiter holds the tilt rate at the threshold; rounding of the differenced angles
+    # (1e-7) must not turn that into a warning.
+    pass_limit=1.0 + 1e-6, warn_limit=1.25, display_scale=100.0, display_unit="%",
     basis="Tilt is meant to go unnoticed as rotation (paper §2.2): its rate must stay below "
           "the roll/pitch threshold.",
 )

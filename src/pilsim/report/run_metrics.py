@@ -79,7 +79,9 @@ def _tilt_metrics(log: RunLog, scenario: Scenario, time_s: np.ndarray, n: int) -
     out: dict[str, Any] = {}
     thresholds = scenario.perception.omega_threshold_radps
     for index, axis in enumerate(("roll", "pitch")):
-        events = detect_exceedances(time_s, rate[:, index], float(thresholds[index]))
+        # The tilt rate limiter holds the rate at the threshold; differencing the logged angles
+        # reproduces it only to rounding, which must not count as exceeding it.
+        events = detect_exceedances(time_s, rate[:, index], float(thresholds[index]) * (1.0 + 1e-6))
         out[axis] = {
             "max_tilt_deg": float(np.degrees(np.max(np.abs(tilt[:, index])))),
             "max_tilt_rate_degps": float(np.degrees(np.max(np.abs(rate[:, index])))),

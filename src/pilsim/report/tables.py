@@ -176,20 +176,23 @@ def envelope_table(envelope: Mapping[str, Any]) -> Table:
     return _table("Platform envelope: peak usage of each limit", header, rows, g)
 
 
-def actuator_table(envelope: Mapping[str, Any], interventions: Mapping[str, int]) -> Table:
-    """Peak stroke usage per actuator, and the safety limiter's interventions by kind."""
+def actuator_table(envelope: Mapping[str, Any]) -> Table:
+    """Peak stroke usage per actuator and the time above 70 %."""
     g = _Grader()
     legs = envelope["actuators"]
     rows = ["<th>stroke: peak</th>" + "".join(
         g.cell(_pct(m["max_stroke_usage"]), ENVELOPE_USAGE, m["max_stroke_usage"]) for m in legs.values())]
     rows.append("<th>&gt; 70 % [s]</th>" + "".join(
         _plain(f"{m['time_above_70pct_s']:.2f}") for m in legs.values()))
-    table = _table("Actuator stroke usage", ("", *(name.replace("leg", "leg ") for name in legs)), rows, g)
-    g2 = _Grader()
-    cells = "".join(g2.cell(str(n), INTERVENTIONS, float(n)) for n in interventions.values())
+    return _table("Actuator stroke usage", ("", *(name.replace("leg", "leg ") for name in legs)), rows, g)
+
+
+def safety_table(interventions: Mapping[str, int]) -> Table:
+    """The platform safety limiter's interventions by kind."""
+    g = _Grader()
+    cells = "".join(g.cell(str(n), INTERVENTIONS, float(n)) for n in interventions.values())
     names = (kind.replace("_", " ") for kind in interventions)
-    safety = _table("Safety interventions of the platform limiter, summed over the run", names, [cells], g2)
-    return Table(table.html + safety.html, table.grades + g2.grades)
+    return _table("Safety interventions of the platform limiter, summed over the run", names, [cells], g)
 
 
 def rules_table() -> str:
