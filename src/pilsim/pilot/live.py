@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import socket
 import time
 from collections.abc import Callable
+
+from pymavlink.dialects.v20 import common as mavlink
 
 from pilsim.errors import SetupError
 from pilsim.pilot.mapping import map_axis
@@ -15,12 +18,13 @@ _MAVLINK_TYPE = {JoystickMessage.MANUAL_CONTROL: "MANUAL_CONTROL", JoystickMessa
 
 
 class LiveMavlinkPilot:
-    """Controls from a live MAVLink stream.
+    """Controls from a live MAVLink stream over UDP.
 
-    Every frame drains what has arrived and keeps the latest stick position. Packets that do not
-    parse are counted and ignored; after ``timeout_s`` of silence (wall clock) the controls fall
-    back to neutral, and each such fallback is counted, so a stream that stops or garbles never
-    stops the loop.
+    Every frame drains the datagrams that have arrived and keeps the latest stick position. Each
+    datagram is parsed on its own (a fresh pymavlink parser per datagram), so a garbled datagram
+    is counted and dropped without swallowing the good packet after it. After ``timeout_s`` of
+    silence (wall clock) the controls fall back to neutral, and each such fallback is counted, so
+    a stream that stops or garbles never stops the loop.
 
     Parameters
     ----------
@@ -30,28 +34,23 @@ class LiveMavlinkPilot:
     """
 
     def __init__(self, config: LivePilotConfig, *, clock: Callable[[], float] = time.monotonic) -> None:
-        from pymavlink import mavutil
-
         self.config = config
         self._clock = clock
         self._mapping = config.resolved_mapping()
         self._wanted = _MAVLINK_TYPE[config.message]
+        self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
-            self._connection = mavutil.mavlink_connection(
-                f"udpin:{config.host}:{config.port}", robust_parsing=True, source_system=255
-            )
+            self._socket.bind((config.host, config.port))
         except OSError as exc:
+            self._socket.close()
             raise SetupError("pilot.port", f"cannot listen on udp {config.host}:{config.port}: {exc.strerror or exc}") from None
+        self._socket.setblocking(False)
         self._values = {c: 0.0 for c in self._mapping}
         self._last_rx: float | None = None
         self._fallback = True
         self.packets = 0
+        self.malformed = 0
         self.fallbacks = 0
-
-    @property
-    def malformed(self) -> int:
-        """Packets that failed to parse (bad CRC, truncated, garbage)."""
-        return int(self._connection.mav.total_receive_errors)
 
     @property
     def connected(self) -> bool:
@@ -68,22 +67,21 @@ class LiveMavlinkPilot:
         """Drain the socket and return the current controls (neutral after a silence)."""
         while True:
             try:
-                message = self._connection.recv_msg()
-            except Exception:  # noqa: BLE001 - a garbled datagram must never stop the loop
-                message = None
-                self._connection.mav.total_receive_errors += 1
-            if message is None:
+                datagram = self._socket.recv(65535)
+            except (BlockingIOError, InterruptedError):
                 break
-            if message.get_type() != self._wanted:
-                continue
-            values = message.to_dict()
-            for control, axis in self._mapping.items():
-                raw = values.get(axis.field)
-                if raw is None or raw == _INVALID_AXIS:
-                    continue
-                self._values[control] = float(map_axis(float(raw), axis))
-            self.packets += 1
-            self._last_rx = self._clock()
+            except OSError:
+                self.malformed += 1
+                break
+            for message in self._parse(datagram):
+                values = message.to_dict()
+                for control, axis in self._mapping.items():
+                    raw = values.get(axis.field)
+                    if raw is None or raw == _INVALID_AXIS:
+                        continue
+                    self._values[control] = float(map_axis(float(raw), axis))
+                self.packets += 1
+                self._last_rx = self._clock()
         silent = self._last_rx is None or self._clock() - self._last_rx > self.config.timeout_s
         if silent and not self._fallback:
             self.fallbacks += 1
@@ -92,6 +90,20 @@ class LiveMavlinkPilot:
             return Controls()
         return Controls(**{c.value: v for c, v in self._values.items()})
 
+    def _parse(self, datagram: bytes) -> list:
+        parser = mavlink.MAVLink(None)
+        parser.robust_parsing = True
+        try:
+            messages = parser.parse_buffer(datagram) or []
+        except Exception:  # noqa: BLE001 - pymavlink raises several kinds on garbage
+            self.malformed += 1
+            return []
+        good = [m for m in messages if m.get_type() == self._wanted]
+        bad = sum(1 for m in messages if m.get_type() == "BAD_DATA")
+        if bad or parser.buf_len() or not messages:
+            self.malformed += 1
+        return good
+
     def close(self) -> None:
         """Close the socket."""
-        self._connection.close()
+        self._socket.close()

@@ -1,0 +1,100 @@
+"""The pilot in the closed loop: motion feedback, live MAVLink input in a real-time run, gusts."""
+
+from __future__ import annotations
+
+import io
+import json
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
+from pymavlink.dialects.v10 import ardupilotmega as mavlink
+
+from pilsim.record import read_log
+from pilsim.record.topics import AIRCRAFT_STATE, CONTROLS, LIVE_INPUT
+from pilsim.runner import execute, prepare_run
+from pilsim.scenario import load_scenario
+from tests.conftest import EXPERIMENTS
+
+
+def _run(path):
+    prepared = prepare_run(load_scenario(path), path)
+    stream = io.BytesIO()
+    try:
+        result = execute(prepared, stream)
+    finally:
+        prepared.close()
+    out = path.with_suffix(".mcap")
+    out.write_bytes(stream.getvalue())
+    return read_log(out), result
+
+
+def test_motion_feedback_changes_how_the_pilot_flies(tmp_path):
+    base = (EXPERIMENTS / "wake-encounter.toml").read_text().replace("duration_s = 40.0", "duration_s = 14.0")
+    plain = tmp_path / "plain.toml"
+    plain.write_text(base)
+    fed = tmp_path / "fed.toml"
+    fed.write_text(base.replace('kind = "synthetic"', 'kind = "synthetic"\n[pilot.roll]\nmotion_feedback_s = 0.5'))
+    logs = {name: _run(path)[0] for name, path in (("plain", plain), ("fed", fed))}
+    a = {k: log.series(CONTROLS.name, "input.aileron") for k, log in logs.items()}
+    # Nearly the same before the wake is met; once the simulator rolls, the perceived roll rate
+    # enters the loop and the pilot's aileron differs.
+    assert np.max(np.abs(a["plain"][:60] - a["fed"][:60])) < 0.01
+    assert np.max(np.abs(a["plain"] - a["fed"])) > 0.05
+
+
+def test_gust_reaches_the_aircraft(tmp_path):
+    path = tmp_path / "gust.toml"
+    path.write_text(
+        '[aircraft]\nname = "A320"\n[simulation]\nduration_s = 6.0\nmotion_settle_s = 0.0\n'
+        '[[disturbance.gusts]]\naxis = "down"\namplitude_mps = -8.0\nduration_s = 2.0\nstart_s = 1.0\n'
+    )
+    log, _ = _run(path)
+    alpha = np.degrees(log.series(AIRCRAFT_STATE.name, "alpha_rad"))
+    # An 8 m/s updraft at about 150 m/s (3 deg of angle of attack) while the aircraft responds:
+    # alpha rises by more than a degree during the gust's first half, nothing before it.
+    assert np.max(alpha[120:240] - alpha[0]) > 1.0
+    assert np.max(np.abs(alpha[:120] - alpha[0])) < 1e-3
+
+
+def test_live_input_in_a_realtime_run(tmp_path):
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    scenario = tmp_path / "live.toml"
+    scenario.write_text(
+        f'[aircraft]\nname = "A320"\n[simulation]\nduration_s = 4.0\nmotion_settle_s = 0.0\n'
+        f'[pilot]\nkind = "live"\nport = {port}\ntimeout_s = 0.3\n'
+    )
+    out = tmp_path / "out"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "pilsim.cli", "run", str(scenario), "--out", str(out), "--realtime"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    )
+    mav = mavlink.MAVLink(None, srcSystem=9)
+    sender = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        deadline = time.monotonic() + 30.0
+        while not (out / "run.mcap").exists() and time.monotonic() < deadline:
+            time.sleep(0.02)
+        start = time.monotonic()
+        while time.monotonic() - start < 1.5:  # 1.5 s of stick right, with garbage mixed in
+            sender.sendto(mav.manual_control_encode(1, 0, 400, 500, 0, 0).pack(mav), ("127.0.0.1", port))
+            sender.sendto(b"\xfe\x10garbage", ("127.0.0.1", port))
+            time.sleep(0.02)
+        _, stderr = process.communicate(timeout=60)  # then silence: fallback to neutral
+    finally:
+        sender.close()
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 0, stderr.decode()
+    log = read_log(out / "run.mcap")
+    aileron = log.series(CONTROLS.name, "input.aileron")
+    assert np.isclose(aileron, 0.4).sum() > 60
+    assert aileron[-1] == 0.0
+    live = log.messages[LIVE_INPUT.name][-1][1]
+    assert live["malformed"] > 10 and live["fallbacks"] >= 1 and not live["connected"]
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["pilot"]["packets"] > 30
