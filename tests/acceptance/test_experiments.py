@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import jsonschema
 import numpy as np
 import pytest
 from click.testing import CliRunner
@@ -11,6 +12,7 @@ from click.testing import CliRunner
 from pilsim.cli import main
 from pilsim.record import read_log
 from pilsim.record.topics import AIRCRAFT_STATE, CONTROLS
+from pilsim.report import metrics_schema
 from tests.conftest import EXPERIMENTS
 
 RUNNABLE = sorted(p for p in EXPERIMENTS.glob("*.toml") if not p.name.startswith(("identify", "tune", "omct", "sweep")))
@@ -21,6 +23,7 @@ def test_experiment_runs(tmp_path, path):
     result = CliRunner().invoke(main, ["run", str(path), "--out", str(tmp_path), "--duration", "4"])
     assert result.exit_code == 0, result.output
     metrics = json.loads((tmp_path / "metrics.json").read_text())
+    jsonschema.validate(metrics, metrics_schema())
     assert metrics["status"] == "completed"
     assert metrics["envelope"]["max_usage"] <= 1.0
     assert set(metrics["cue_fidelity"]["axes"]) == {"x", "y", "z", "roll", "pitch", "yaw"}

@@ -6,6 +6,7 @@ wall-clock figure either and is the same on every backend.
 
 from __future__ import annotations
 
+import json
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -96,7 +97,9 @@ def _number(value: Any) -> float | None:
 
 
 def _hashable(value: Any) -> Any:
-    return tuple(value) if isinstance(value, list) else value
+    if isinstance(value, (list, dict)):
+        return json.dumps(value, sort_keys=True)
+    return value
 
 
 def _sort_key(value: Any) -> tuple:

@@ -9,7 +9,7 @@ import numpy as np
 
 from pilsim.cueing import MotionCueing
 from pilsim.perception import CuePerception
-from pilsim.platform import HexapodPlatform, Intervention
+from pilsim.platform import HexapodPlatform
 from pilsim.record import topics
 from pilsim.runner.frame import Frame
 
@@ -74,14 +74,13 @@ class CueingStage:
 
 
 class PlatformStage:
-    """Platform command to actual cabin motion; counts the safety interventions of the run."""
+    """Platform command to actual cabin motion (its interventions are logged each frame)."""
 
     name = "platform"
     topics = (topics.PLATFORM,)
 
     def __init__(self, platform: HexapodPlatform) -> None:
         self.platform = platform
-        self._interventions = np.zeros(len(Intervention), dtype=np.int64)
 
     def start(self, frame: Frame) -> None:
         for command in frame.extras.pop("settle_commands", ()):
@@ -89,13 +88,12 @@ class PlatformStage:
 
     def step(self, frame: Frame) -> None:
         frame.platform = self.platform.step(frame.cueing.command)
-        self._interventions += frame.platform.interventions
 
     def messages(self, frame: Frame) -> Iterable[tuple[str, dict[str, Any]]]:
         yield topics.PLATFORM.name, topics.platform_message(frame.platform)
 
     def metrics(self) -> dict[str, Any]:
-        return {"safety_interventions": {k.name.lower(): int(self._interventions[k]) for k in Intervention}}
+        return {}  # envelope use and interventions come from the finished log (run_metrics)
 
     def close(self) -> None:
         pass
