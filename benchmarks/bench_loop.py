@@ -17,7 +17,7 @@ from pilsim.runner import execute, prepare_run
 from pilsim.runner.loop import run_loop
 from pilsim.scenario import load_scenario
 
-DEFAULT = Path(__file__).resolve().parents[1] / "experiments" / "cruise-doublets.toml"
+DEFAULT = Path(__file__).resolve().parents[1] / "experiments" / "wake-encounter.toml"
 
 
 class _NullRecorder:
