@@ -225,5 +225,16 @@ def _log_metrics(path: Path) -> dict:
         return {"log_metrics_error": str(exc)}
 
 
+def _register_subcommands() -> None:
+    # Commands whose code lives with its package (tuning, batch) join the group here.
+    from pilsim.tuning.command import omct, tune
+
+    main.add_command(tune)
+    main.add_command(omct)
+
+
+_register_subcommands()
+
+
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())

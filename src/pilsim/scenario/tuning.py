@@ -1,0 +1,443 @@
+"""Tuning and OMCT files: ``pil tune CONFIG.toml`` and ``pil omct CONFIG.toml``.
+
+Both files start from a motion cueing configuration, given either as a ``[cueing]`` table or as
+``cueing_from = "scenario.toml"`` (the resolved ``[cueing]`` of that scenario; a path relative to
+the tuning file), and a ``[platform]`` table for the platform model (defaults: the project's
+platform, paper TABLE 1 limits, τ1 = 34 ms, servo resonance 0.87 Hz).
+
+Tuning file (paper §4, FIG 18)
+------------------------------
+.. code-block:: toml
+
+    name = "tune-sway"
+    cueing_from = "wake-encounter.toml"
+
+    [platform_df.sway]            # platform describing function per masked channel
+    kind = "second_order"         # "model" (default) | "file" | "second_order"
+    natural_frequency_hz = 1.0
+    damping = 0.35
+
+    [[masks]]                     # paper §4.1: unity ±20 %, ±45 deg between 1 and 3 Hz
+    channel = "sway"
+    f_min_hz = 1.0
+    f_max_hz = 3.0
+    magnitude_min = 0.8
+    magnitude_max = 1.2
+    phase_min_deg = -45.0
+    phase_max_deg = 45.0
+
+    [[free]]                      # parameters that may move, dotted keys inside [cueing]
+    key = "sway.highpass.gain"
+    low = 0.5
+    high = 5.0
+
+    [envelope]                    # paper §4.2: at most 70 % of any platform capability
+    scenarios = ["wake-encounter.toml"]
+    duration_s = 20.0
+    [[envelope.excitations]]
+    channel = "sway"
+    amplitude_mps2 = 1.177        # 0.12 g, paper FIG 12
+
+    [[references]]                # filters evaluated beside the result (paper §4.3)
+    name = "paper"
+    channel = "sway"
+    highpass = { gain = 2.8, coefficients = [23.31, 144.03, 32.0] }
+
+Checks that need the starting cueing (a free key that does not exist, bounds that exclude the
+start value) and the files the tuning file names (an identification JSON without the channel,
+a scenario that does not load) are made by :func:`pilsim.scenario.tuning_load.load_tuning`,
+which returns a ``TuningSetup``; every problem is one :class:`ConfigError` line
+``FILE: key: problem``.
+
+OMCT file (ICAO 9625 Ed. 4)
+---------------------------
+``[omct]`` selects tests, frequencies, amplitudes and the platform (see :class:`OmctSettings`);
+:func:`pilsim.scenario.tuning_load.load_omct` returns an ``OmctSetup``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from pilsim.scenario.base import ConfigModel
+from pilsim.scenario.cueing import CueingConfig, HighPassConfig
+from pilsim.scenario.platform import PlatformConfig
+
+__all__ = [
+    "DEFAULT_MODEL_HARMONICS",
+    "OMCT_FREQUENCIES_RADPS",
+    "OMCT_TEST_NAMES",
+    "EnvelopeCheckConfig",
+    "ExcitationCheckConfig",
+    "FileDFConfig",
+    "FreeConfig",
+    "MaskConfig",
+    "ModelDFConfig",
+    "OmctConfig",
+    "OmctSettings",
+    "OptimiserConfig",
+    "ReferenceFilterConfig",
+    "SecondOrderDFConfig",
+    "TuningConfig",
+]
+
+ChannelName = Literal["surge", "sway", "heave", "roll", "pitch", "yaw"]
+LINEAR_NAMES = ("surge", "sway", "heave")
+
+DEFAULT_MODEL_HARMONICS: tuple[int, ...] = (
+    1, 2, 3, 5, 8, 10, 12, 15, 17, 20, 23, 26, 30, 35, 41, 47, 51, 60, 70, 80, 100, 120, 145, 170,
+)
+"""Periods per 1024/60 s window of the default model identification: the ten AGARD harmonics
+(paper Eq. 6) plus fourteen more, 0.059-9.96 Hz, about 7 points per octave inside 1-3 Hz."""
+
+OMCT_FREQUENCIES_RADPS: tuple[float, ...] = (
+    0.100, 0.158, 0.251, 0.398, 0.631, 1.000, 1.585, 2.512, 3.981, 6.310, 10.00, 15.85,
+)
+"""The twelve OMCT frequencies of ICAO 9625 Ed. 4, rad/s (REFERENCE.md, [lit])."""
+
+OMCT_TEST_NAMES = (
+    "pitch", "pitch_to_surge", "roll", "roll_to_sway", "yaw",
+    "surge", "surge_to_pitch", "sway", "sway_to_roll", "heave",
+)
+"""The ten OMCT tests in ICAO order: θ→θ, θ→f_x, φ→φ, φ→f_y, ψ→ψ, f_x→f_x, f_x→θ, f_y→f_y,
+f_y→φ, f_z→f_z."""
+
+OmctTestName = Literal[
+    "pitch", "pitch_to_surge", "roll", "roll_to_sway", "yaw",
+    "surge", "surge_to_pitch", "sway", "sway_to_roll", "heave",
+]
+
+
+# -- platform describing-function sources ---------------------------------------------------
+
+
+def _check_window_rate(rate_hz: float) -> float:
+    # The AGARD window T = 1024/60 s must be a whole number of samples (pilsim.ident.excitation).
+    samples = rate_hz * 1024.0 / 60.0
+    if abs(samples - round(samples)) > 1e-6 * samples:
+        raise ValueError(
+            f"{rate_hz:g} Hz does not put a whole number of samples into the 1024/60 s AGARD window "
+            f"({samples:.6g}); use a multiple of 60 Hz / 1024 = 0.0586 Hz, e.g. 60, 120 or 240 Hz"
+        )
+    return rate_hz
+
+
+class ModelDFConfig(ConfigModel):
+    """Platform DF identified on the ``[platform]`` model (paper §3.1.1, FIG 9b, FIG 11).
+
+    Sinusoids of ``amplitude_fraction`` of the largest the DOF can follow
+    (:class:`pilsim.ident.MotionLimits`) go into the direct cabin position path of the cueing
+    algorithm, bypassing its filters; the DF is actual over commanded pose of the channel's DOF
+    (for a linear system the same as acceleration over acceleration).
+    """
+
+    kind: Literal["model"] = "model"
+    amplitude_fraction: float = Field(
+        0.1, gt=0.0, le=1.0, description="Amplitude, fraction of the DOF's limit at each frequency (FIG 11: 10 %), 1."
+    )
+    harmonics: tuple[Annotated[int, Field(ge=1)], ...] = Field(
+        DEFAULT_MODEL_HARMONICS, min_length=2, description="Periods k per 1024/60 s window; f = k/T, Hz."
+    )
+    hold_s: float = Field(19.0, gt=17.07, description="Time each frequency is held (settling + window), s.")
+    sample_rate_hz: float = Field(120.0, gt=0.0, description="Simulation rate of the identification run, Hz.")
+    remove_command_delay: bool = Field(
+        True, description="Correct the phase for the command delay τ1 as the paper does (§3.1.3)."
+    )
+
+    @model_validator(mode="after")
+    def _rate(self) -> ModelDFConfig:
+        _check_window_rate(self.sample_rate_hz)
+        return self
+
+
+class FileDFConfig(ConfigModel):
+    """Platform DF measured elsewhere: a ``pil identify`` JSON (``pilsim.ident`` format)."""
+
+    kind: Literal["file"] = "file"
+    path: str = Field(min_length=1, description="The JSON file, relative to the tuning file.")
+    channel: str | None = Field(
+        None, min_length=1, description="Channel name inside the file (default: the masked channel's name)."
+    )
+    remove_delay_ms: float = Field(
+        0.0, ge=0.0, description="Pure delay to remove from the file's phase (Eq. 9), ms."
+    )
+
+
+class SecondOrderDFConfig(ConfigModel):
+    """Analytic platform DF: second-order servo with optional command feed-forward and delay.
+
+    .. math::
+
+        H_p(s) = K\\,\\frac{k_a s^2 + k_v\\,2\\zeta\\omega_n s + \\omega_n^2}
+                          {s^2 + 2\\zeta\\omega_n s + \\omega_n^2}\\,e^{-s\\tau}
+
+    ``k_a = k_v = 0`` is the plain second-order model of :mod:`pilsim.platform.dynamics` and
+    :class:`pilsim.ident.SecondOrderDelayModel`; ``k_v``, ``k_a`` are the fractions of the
+    commanded velocity and acceleration a servo feeds forward.
+    """
+
+    kind: Literal["second_order"] = "second_order"
+    natural_frequency_hz: float = Field(gt=0.0, description="Servo natural frequency f_n, Hz.")
+    damping: float = Field(ge=0.0, description="Servo damping ratio ζ, 1.")
+    gain: float = Field(1.0, gt=0.0, description="Static gain K, 1.")
+    delay_ms: float = Field(0.0, ge=0.0, description="Pure delay τ, ms.")
+    velocity_feedforward: float = Field(0.0, ge=0.0, le=1.0, description="Velocity feed-forward k_v, 1.")
+    acceleration_feedforward: float = Field(
+        0.0, ge=0.0, le=1.0, description="Acceleration feed-forward k_a, 1."
+    )
+
+
+PlatformDFConfig = Annotated[
+    ModelDFConfig | FileDFConfig | SecondOrderDFConfig, Field(discriminator="kind")
+]
+
+
+# -- masks, free parameters, references -------------------------------------------------------
+
+
+class MaskConfig(ConfigModel):
+    """Requirement on the total response H = H_cueing·H_platform of one channel (paper §4.1).
+
+    Magnitude is dimensionless (m/s² per m/s², rad/s per rad/s); phase in degrees, compared on the
+    branch nearest the centre of the phase band.
+    """
+
+    channel: ChannelName = Field(description="Cueing channel.")
+    f_min_hz: float = Field(gt=0.0, description="Lower edge of the frequency interval, Hz.")
+    f_max_hz: float = Field(gt=0.0, description="Upper edge of the frequency interval, Hz.")
+    magnitude_min: float = Field(ge=0.0, description="Lowest allowed |H|, 1.")
+    magnitude_max: float = Field(gt=0.0, description="Highest allowed |H|, 1.")
+    phase_min_deg: float = Field(ge=-360.0, le=360.0, description="Lowest allowed phase, deg.")
+    phase_max_deg: float = Field(ge=-360.0, le=360.0, description="Highest allowed phase, deg.")
+    points: Literal["auto", "dense", "measured"] = Field(
+        "auto",
+        description="Where H is checked: a dense grid inside the interval (DF interpolated) or the "
+        "DF's measured frequencies inside it; auto = measured for kind file, dense otherwise.",
+    )
+
+    @model_validator(mode="after")
+    def _ordered(self) -> MaskConfig:
+        if not self.f_min_hz < self.f_max_hz:
+            raise ValueError(
+                f"empty frequency interval: f_min_hz = {self.f_min_hz} must be below f_max_hz = {self.f_max_hz}"
+            )
+        if not self.magnitude_min < self.magnitude_max:
+            raise ValueError(
+                f"magnitude_min = {self.magnitude_min} must be below magnitude_max = {self.magnitude_max}"
+            )
+        if not self.phase_min_deg < self.phase_max_deg:
+            raise ValueError(
+                f"phase_min_deg = {self.phase_min_deg} must be below phase_max_deg = {self.phase_max_deg}"
+            )
+        if self.phase_max_deg - self.phase_min_deg >= 360.0:
+            raise ValueError("the phase band must be narrower than 360 deg")
+        return self
+
+
+class FreeConfig(ConfigModel):
+    """One parameter the optimiser may move, with its bounds (units of the key)."""
+
+    key: str = Field(
+        min_length=1,
+        description="Dotted key inside [cueing], e.g. sway.highpass.gain or sway.highpass.coefficients[1].",
+    )
+    low: float = Field(description="Lower bound, unit of the key.")
+    high: float = Field(description="Upper bound, unit of the key.")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> FreeConfig:
+        if not (math.isfinite(self.low) and math.isfinite(self.high)):
+            raise ValueError("bounds must be finite")
+        if not self.low < self.high:
+            raise ValueError(f"empty range: low = {self.low} must be below high = {self.high}")
+        return self
+
+
+class ReferenceFilterConfig(ConfigModel):
+    """A high-pass filter evaluated against the masks beside the result (e.g. the paper's)."""
+
+    name: str = Field(min_length=1, description="Label in tables and plots.")
+    channel: ChannelName = Field(description="Channel whose high-pass it replaces.")
+    highpass: HighPassConfig = Field(description="The filter (same keys as [cueing.CHANNEL.highpass]).")
+
+
+class OptimiserConfig(ConfigModel):
+    """Objective and search settings of :func:`pilsim.tuning.optimise`."""
+
+    dense_points: int = Field(41, ge=2, le=2000, description="Log-spaced check points per mask interval.")
+    target_margin: float = Field(
+        0.1, ge=0.0, lt=0.5, description="Fraction of each band's half-width the optimiser keeps in reserve, 1."
+    )
+    broadband_weight: float = Field(
+        0.001, ge=0.0, description="Weight λ of the broadband closeness penalty against the masks, 1."
+    )
+    broadband_f_min_hz: float = Field(0.05, gt=0.0, description="Lower end of the penalty range, Hz.")
+    broadband_f_max_hz: float = Field(10.0, gt=0.0, description="Upper end of the penalty range, Hz.")
+    broadband_points: int = Field(200, ge=10, description="Log-spaced penalty points (outside the masks).")
+    max_iterations: int = Field(150, ge=1, description="Generations of differential evolution.")
+    population: int = Field(15, ge=5, description="Population size per free parameter.")
+    seed: int = Field(0, ge=0, description="Seed of the search (same seed, same result).")
+
+    @model_validator(mode="after")
+    def _range(self) -> OptimiserConfig:
+        if not self.broadband_f_min_hz < self.broadband_f_max_hz:
+            raise ValueError("broadband_f_min_hz must be below broadband_f_max_hz")
+        return self
+
+
+class ExcitationCheckConfig(ConfigModel):
+    """AGARD excitation of one cueing input for the offline envelope check (constant amplitude,
+    paper FIG 9a), through cueing and the platform model."""
+
+    channel: ChannelName = Field(description="Cueing input channel excited.")
+    amplitude_mps2: float | None = Field(
+        None, gt=0.0, description="Specific-force amplitude (surge, sway, heave), m/s²."
+    )
+    amplitude_degps: float | None = Field(None, gt=0.0, description="Body-rate amplitude (roll, pitch, yaw), deg/s.")
+    harmonics: tuple[Annotated[int, Field(ge=1)], ...] = Field(
+        (1, 2, 5, 8, 10, 15, 20, 50, 80, 100), min_length=1, description="AGARD harmonics k (paper Eq. 6)."
+    )
+    hold_s: float = Field(19.0, gt=17.07, description="Time each frequency is held, s.")
+
+    @model_validator(mode="after")
+    def _amplitude(self) -> ExcitationCheckConfig:
+        linear = self.channel in LINEAR_NAMES
+        wanted, other = ("amplitude_mps2", "amplitude_degps") if linear else ("amplitude_degps", "amplitude_mps2")
+        if getattr(self, other) is not None:
+            raise ValueError(f"{self.channel} is excited by {wanted}, not {other}")
+        if getattr(self, wanted) is None:
+            raise ValueError(f"{self.channel} needs {wanted}")
+        return self
+
+
+class EnvelopeCheckConfig(ConfigModel):
+    """Envelope check of paper §4.2: run scenarios and/or excitations with the candidate cueing."""
+
+    max_usage: float = Field(0.7, gt=0.0, le=1.0, description="Largest allowed usage of any capability, 1.")
+    scenarios: tuple[str, ...] = Field((), description="Scenario TOML files (relative to this file), run headless.")
+    duration_s: float | None = Field(
+        20.0, gt=0.0, description="Shortened duration of each scenario run, s (omit for the scenario's own)."
+    )
+    excitations: tuple[ExcitationCheckConfig, ...] = Field((), description="Offline AGARD excitations.")
+    sample_rate_hz: float = Field(120.0, gt=0.0, description="Rate of the offline excitation runs, Hz.")
+    search_evaluations: int = Field(
+        8, ge=0, description="Envelope checks spent per envelope-only free parameter when the result "
+        "exceeds the envelope (0: none), 1.",
+    )
+
+    @model_validator(mode="after")
+    def _rate(self) -> EnvelopeCheckConfig:
+        if self.excitations:
+            _check_window_rate(self.sample_rate_hz)
+        return self
+
+
+class TuningConfig(ConfigModel):
+    """A tuning file (see the module docstring)."""
+
+    name: str = Field("tune", min_length=1, description="Name of the tuning; defaults to the file's stem.")
+    description: str = Field("", description="Free text.")
+    cueing_from: str | None = Field(
+        None, min_length=1, description="Scenario TOML whose [cueing] is the start (relative to this file)."
+    )
+    cueing: CueingConfig | None = Field(None, description="Starting [cueing] table (default: the defaults).")
+    platform: PlatformConfig = Field(default_factory=PlatformConfig, description="Platform model.")
+    platform_df: dict[ChannelName, PlatformDFConfig] = Field(
+        default_factory=dict, description="Platform DF source per channel (default: kind = model)."
+    )
+    masks: tuple[MaskConfig, ...] = Field(min_length=1, description="Requirement masks.")
+    free: tuple[FreeConfig, ...] = Field((), description="Free parameters (none: evaluate only).")
+    references: tuple[ReferenceFilterConfig, ...] = Field((), description="Filters evaluated beside the result.")
+    optimiser: OptimiserConfig = Field(default_factory=OptimiserConfig, description="Search settings.")
+    envelope: EnvelopeCheckConfig = Field(default_factory=EnvelopeCheckConfig, description="Envelope check.")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> TuningConfig:
+        if self.cueing is not None and self.cueing_from is not None:
+            raise ValueError("give either a [cueing] table or cueing_from, not both")
+        masked = {m.channel for m in self.masks}
+        for channel in self.platform_df:
+            if channel not in masked:
+                raise ValueError(f"platform_df.{channel}: no mask for channel {channel!r}")
+        for i, mask in enumerate(self.masks):
+            source = self.df_source(mask.channel)
+            if mask.points == "measured" and source.kind == "second_order":
+                raise ValueError(
+                    f"masks[{i}].points: 'measured' needs measured frequencies (platform_df kind "
+                    "file or model), the second_order DF is analytic"
+                )
+        for i, ref in enumerate(self.references):
+            if ref.channel not in masked:
+                raise ValueError(f"references[{i}].channel: no mask for channel {ref.channel!r}")
+        return self
+
+    def df_source(self, channel: str) -> ModelDFConfig | FileDFConfig | SecondOrderDFConfig:
+        """The platform DF source of a channel (default: identified on the model)."""
+        return self.platform_df.get(channel, ModelDFConfig())  # type: ignore[call-overload]
+
+    def mask_points(self, index: int) -> str:
+        """``"dense"`` or ``"measured"`` for mask ``index`` (``auto`` resolved)."""
+        mask = self.masks[index]
+        if mask.points != "auto":
+            return mask.points
+        return "measured" if self.df_source(mask.channel).kind == "file" else "dense"
+
+
+# -- OMCT -------------------------------------------------------------------------------------
+
+
+class OmctSettings(ConfigModel):
+    """The ``[omct]`` table: tests, frequencies, input amplitudes and the platform used.
+
+    Input amplitudes are not the ICAO tables (not known here with a source): they are small
+    amplitudes that keep every block linear with the default settings. Rotations: the angle
+    amplitude ``min(A, Ȧ/ω, Ä/ω²)``; with the defaults the tilt rate stays below 0.7 deg/s
+    (threshold 2.5-3 deg/s) and the platform well inside its limits. Translations: a constant
+    specific-force amplitude; 0.5 m/s² keeps the tilt-coordination rate below its limits
+    (peak tilt rate ≈ 0.63 ω_b f/g = 1.8 deg/s at the default 0.2 Hz low-pass).
+    """
+
+    tests: tuple[OmctTestName, ...] = Field(OMCT_TEST_NAMES, min_length=1, description="Tests to run.")
+    frequencies_radps: tuple[Annotated[float, Field(gt=0.0)], ...] = Field(
+        OMCT_FREQUENCIES_RADPS, min_length=1, description="Test frequencies, rad/s."
+    )
+    sample_rate_hz: float = Field(120.0, gt=0.0, description="Simulation rate, Hz.")
+    settle_s: float = Field(40.0, ge=0.0, description="Settling before the analysis window, s.")
+    min_window_s: float = Field(10.0, gt=0.0, description="Shortest analysis window (whole periods), s.")
+    min_window_periods: int = Field(2, ge=1, description="Fewest periods in the analysis window.")
+    rotation_amplitude_deg: float = Field(1.0, gt=0.0, description="Largest angle amplitude A, deg.")
+    rotation_rate_limit_degps: float = Field(5.0, gt=0.0, description="Cap on the rate amplitude Aω, deg/s.")
+    rotation_acceleration_limit_degps2: float = Field(
+        50.0, gt=0.0, description="Cap on the acceleration amplitude Aω², deg/s²."
+    )
+    force_amplitude_mps2: float = Field(0.5, gt=0.0, description="Specific-force amplitude of f tests, m/s².")
+    gravity_in_rotation: bool = Field(
+        True, description="Rotation inputs carry the gravity component the rotation tilts into body axes."
+    )
+    platform: Literal["model", "ideal"] = Field(
+        "model", description="Run the [platform] model, or take the cueing command as the motion (ideal)."
+    )
+    reference_point: Literal["centroid", "pilot_head"] = Field(
+        "centroid", description="Where the cabin specific force is taken."
+    )
+    remove_command_delay: bool = Field(False, description="Correct the phase for τ1 (model platform only).")
+
+
+class OmctConfig(ConfigModel):
+    """An OMCT file: starting cueing, platform and ``[omct]`` settings."""
+
+    name: str = Field("omct", min_length=1, description="Name; defaults to the file's stem.")
+    description: str = Field("", description="Free text.")
+    cueing_from: str | None = Field(None, min_length=1, description="Scenario TOML whose [cueing] is used.")
+    cueing: CueingConfig | None = Field(None, description="[cueing] table (default: the defaults).")
+    platform: PlatformConfig = Field(default_factory=PlatformConfig, description="Platform model.")
+    omct: OmctSettings = Field(default_factory=OmctSettings, description="Test settings.")
+
+    @model_validator(mode="after")
+    def _one_cueing(self) -> OmctConfig:
+        if self.cueing is not None and self.cueing_from is not None:
+            raise ValueError("give either a [cueing] table or cueing_from, not both")
+        return self

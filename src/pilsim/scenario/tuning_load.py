@@ -1,0 +1,153 @@
+"""Load tuning and OMCT files (:mod:`pilsim.scenario.tuning`) with everything they name.
+
+This is where those files are parsed: the TOML, the starting cueing of ``cueing_from``, the
+identification JSON of a ``kind = "file"`` platform DF and the envelope-check scenarios. Every
+problem is one :class:`~pilsim.scenario.base.ConfigError` line ``FILE: key: problem``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from pilsim.scenario.base import ConfigError
+from pilsim.scenario.cueing import CueingConfig
+from pilsim.scenario.load import load_scenario, read_toml, validate_model
+from pilsim.scenario.model import Scenario
+from pilsim.scenario.tuning import OmctConfig, TuningConfig
+
+__all__ = ["OmctSetup", "TuningSetup", "load_omct", "load_tuning"]
+
+
+@dataclass(frozen=True)
+class TuningSetup:
+    """A validated tuning file with everything it refers to loaded.
+
+    Attributes
+    ----------
+    path : Path
+        The tuning file.
+    config : TuningConfig
+    cueing : CueingConfig
+        The starting cueing (inline table, ``cueing_from`` scenario, or defaults).
+    free : tuple
+        :class:`pilsim.tuning.keys.FreeParameter` per ``[[free]]`` entry, checked against ``cueing``.
+    measured : dict
+        Channel -> :class:`pilsim.ident.DescribingFunction` for ``kind = "file"`` sources.
+    scenarios : tuple of (Path, Scenario)
+        Envelope-check scenarios, loaded.
+    """
+
+    path: Path
+    config: TuningConfig
+    cueing: CueingConfig
+    free: tuple
+    measured: dict
+    scenarios: tuple[tuple[Path, Scenario], ...]
+
+
+@dataclass(frozen=True)
+class OmctSetup:
+    """A validated OMCT file: the config and the resolved cueing."""
+
+    path: Path
+    config: OmctConfig
+    cueing: CueingConfig
+
+
+def _starting_cueing(config: TuningConfig | OmctConfig, path: Path) -> CueingConfig:
+    if config.cueing is not None:
+        return config.cueing
+    if config.cueing_from is None:
+        return CueingConfig()
+    scenario_path = path.parent / config.cueing_from
+    if not scenario_path.is_file():
+        raise ConfigError(f"{path}: cueing_from: scenario file {str(scenario_path)!r} not found")
+    return load_scenario(scenario_path).cueing
+
+
+def _read(path: Path, model: type, default_name: str):
+    data = read_toml(path)
+    data.setdefault("name", default_name)
+    return validate_model(model, data, source=str(path))
+
+
+def load_tuning(path: str | Path) -> TuningSetup:
+    """Parse and validate a tuning file and everything it names.
+
+    Raises
+    ------
+    ConfigError
+        One line ``FILE: key: problem`` for any bad input.
+    """
+    from pilsim.ident import IdentificationError, read_describing_functions_json
+    from pilsim.tuning.keys import resolve_free_parameters
+
+    path = Path(path)
+    config: TuningConfig = _read(path, TuningConfig, path.stem)
+    cueing = _starting_cueing(config, path)
+    try:
+        free = resolve_free_parameters(cueing, config.free, masked={m.channel for m in config.masks})
+    except ValueError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+    measured = {}
+    for channel, source in config.platform_df.items():
+        if source.kind != "file":
+            continue
+        df_path = path.parent / source.path
+        try:
+            with df_path.open(encoding="utf-8") as stream:
+                channels = read_describing_functions_json(stream)
+        except FileNotFoundError:
+            raise ConfigError(f"{path}: platform_df.{channel}.path: file {str(df_path)!r} not found") from None
+        except (OSError, UnicodeDecodeError, ValueError, IdentificationError) as exc:
+            raise ConfigError(f"{path}: platform_df.{channel}.path: {df_path}: {exc}") from None
+        name = source.channel or channel
+        if name not in channels:
+            key = "channel" if source.channel else "path"
+            raise ConfigError(
+                f"{path}: platform_df.{channel}.{key}: channel {name!r} not in {df_path} "
+                f"(it has: {', '.join(channels) or 'none'})"
+            )
+        measured[channel] = channels[name]
+    _check_mask_coverage(path, config, measured)
+    scenarios = []
+    for i, name in enumerate(config.envelope.scenarios):
+        scenario_path = path.parent / name
+        if not scenario_path.is_file():
+            raise ConfigError(f"{path}: envelope.scenarios[{i}]: scenario file {str(scenario_path)!r} not found")
+        scenarios.append((scenario_path, load_scenario(scenario_path)))
+    return TuningSetup(path, config, cueing, tuple(free), measured, tuple(scenarios))
+
+
+def _check_mask_coverage(path: Path, config: TuningConfig, measured: dict) -> None:
+    # A DF known before any run (file) or whose frequencies are set (model) must reach the masks.
+    for i, mask in enumerate(config.masks):
+        source = config.df_source(mask.channel)
+        if source.kind == "second_order":
+            continue
+        if source.kind == "file":
+            freqs = sorted(float(f) for f in measured[mask.channel].frequency_hz)
+            what = f"the measured {mask.channel} DF"
+        else:
+            freqs = sorted(k * 60.0 / 1024.0 for k in source.harmonics)
+            what = f"the platform_df.{mask.channel} harmonics"
+        lo, hi = freqs[0], freqs[-1]
+        if config.mask_points(i) == "dense":
+            if not (lo <= mask.f_min_hz * (1 + 1e-9) and mask.f_max_hz <= hi * (1 + 1e-9)):
+                raise ConfigError(
+                    f"{path}: masks[{i}]: {what} covers {lo:.4g}-{hi:.4g} Hz, not the mask's "
+                    f"{mask.f_min_hz:g}-{mask.f_max_hz:g} Hz (interpolation only, no extrapolation)"
+                )
+        elif not any(mask.f_min_hz * (1 - 1e-9) <= f <= mask.f_max_hz * (1 + 1e-9) for f in freqs):
+            raise ConfigError(
+                f"{path}: masks[{i}].points: {what} has no frequency inside "
+                f"{mask.f_min_hz:g}-{mask.f_max_hz:g} Hz"
+            )
+
+
+def load_omct(path: str | Path) -> OmctSetup:
+    """Parse and validate an OMCT file (raises :class:`ConfigError`)."""
+    path = Path(path)
+    config: OmctConfig = _read(path, OmctConfig, path.stem)
+    return OmctSetup(path, config, _starting_cueing(config, path))

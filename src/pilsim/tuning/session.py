@@ -1,0 +1,337 @@
+"""One tuning from a loaded file to its result: the adaptation process of paper FIG 18.
+
+1. platform DF per masked channel (identified on the model, measured, or analytic);
+2. masks checked for the starting filter and for the reference filters;
+3. optimisation of the free parameters (:mod:`pilsim.tuning.optimise`);
+4. envelope check of the start and the result (:mod:`pilsim.tuning.envelope`, paper §4.2);
+   if the result exceeds it, a search over the free parameters the masks do not see (tilt,
+   adaptive weights) for the smallest change that keeps it;
+5. everything collected in a :class:`TuningResult` for the writers of the CLI.
+
+No files are opened here: the setup was loaded by
+:func:`pilsim.scenario.tuning_load.load_tuning`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from pilsim.cueing import CueingParameters
+from pilsim.scenario.cueing import CueingConfig
+from pilsim.scenario.tuning_load import TuningSetup
+from pilsim.tuning.envelope import EnvelopeRun, check_envelope
+from pilsim.tuning.keys import FreeParameter
+from pilsim.tuning.masks import (
+    Mask,
+    MaskEvaluation,
+    evaluate_mask,
+    mask_points,
+    phase_budget_deg,
+)
+from pilsim.tuning.optimise import (
+    ChannelProblem,
+    OptimisationResult,
+    TuningProblem,
+    optimise,
+)
+from pilsim.tuning.platform_df import PlatformResponse, platform_response
+from pilsim.tuning.response import cueing_response, highpass_response
+
+__all__ = ["BodeCurve", "TuningResult", "bode_curves", "filter_text", "run_tuning"]
+
+ROUND_DIGITS = 4
+"""Significant digits of the reported tuned values (the paper quotes 2.8, 23.31, 144.03, 32)."""
+
+
+@dataclass(frozen=True, eq=False)
+class BodeCurve:
+    """One response to draw: a line (``frequency_hz``, complex ``response``) and check points."""
+
+    label: str
+    frequency_hz: np.ndarray
+    response: np.ndarray
+    points_hz: np.ndarray | None = None
+    points_response: np.ndarray | None = None
+    style: str = "-"
+
+
+@dataclass(frozen=True, eq=False)
+class TuningResult:
+    """Everything a tuning produced.
+
+    Attributes
+    ----------
+    setup : TuningSetup
+    platform : dict
+        Channel -> PlatformResponse.
+    problem : TuningProblem
+    optimisation : OptimisationResult
+    start_evaluations, reference_evaluations : dict
+        Channel -> MaskEvaluations of the start; reference name -> MaskEvaluations.
+    phase_budget : list of dict
+        Per dense mask: the platform's phase loss across the interval against the band width.
+    envelope : list of EnvelopeRun
+        Runs of the start and of the result (empty when no envelope check is configured).
+    held : tuple of FreeParameter
+        Free parameters that do not enter a masked channel's linear response: kept at their start
+        values by the optimiser, moved only by the envelope search when the result exceeds the
+        envelope.
+    """
+
+    setup: TuningSetup
+    platform: dict[str, PlatformResponse]
+    problem: TuningProblem
+    optimisation: OptimisationResult
+    start_evaluations: dict[str, list[MaskEvaluation]]
+    reference_evaluations: dict[str, list[MaskEvaluation]]
+    phase_budget: list[dict]
+    envelope: list[EnvelopeRun]
+    held: tuple[FreeParameter, ...]
+
+    @property
+    def tuned(self) -> CueingConfig:
+        """The resulting cueing configuration."""
+        return self.optimisation.cueing
+
+    @property
+    def envelope_checked(self) -> bool:
+        """An envelope check was configured."""
+        return bool(self.envelope)
+
+    @property
+    def envelope_ok(self) -> bool:
+        """Every run of the result within the allowed usage (True when not checked)."""
+        limit = self.setup.config.envelope.max_usage
+        return all(r.within(limit) for r in self.envelope if r.candidate == "tuned")
+
+    @property
+    def success(self) -> bool:
+        """Masks met and envelope kept."""
+        return self.optimisation.met and self.envelope_ok
+
+
+def _broadband(config, masks: list[Mask]) -> np.ndarray:
+    o = config.optimiser
+    f = np.geomspace(o.broadband_f_min_hz, o.broadband_f_max_hz, o.broadband_points)
+    outside = np.ones(f.shape, dtype=bool)
+    for m in masks:
+        outside &= (f < m.f_min_hz) | (f > m.f_max_hz)
+    return f[outside]
+
+
+def _round_values(problem: TuningProblem, result: OptimisationResult) -> OptimisationResult:
+    """The result with its continuous values rounded to :data:`ROUND_DIGITS`, if still as good."""
+    values = []
+    for p in problem.free:
+        v = result.values[p.key]
+        if p.integer or not p.in_objective or v == 0.0:
+            values.append(v)
+            continue
+        rounded = round(v, ROUND_DIGITS - 1 - math.floor(math.log10(abs(v))))
+        values.append(min(max(rounded, p.low), p.high))
+    config = problem.candidate(values)
+    if config is None:
+        return result
+    evaluations = problem.evaluate(config)
+    met = all(ev.met for evs in evaluations.values() for ev in evs)
+    if met != result.met:
+        return result
+    return OptimisationResult(
+        cueing=config, values={p.key: v for p, v in zip(problem.free, values, strict=True)},
+        objective=problem.objective(values), start_objective=result.start_objective,
+        evaluations=evaluations, met=met, n_evaluations=result.n_evaluations, message=result.message,
+    )
+
+
+def run_tuning(setup: TuningSetup, *, progress: Callable[[str], None] | None = None) -> TuningResult:
+    """Run the adaptation process of paper FIG 18 for a loaded tuning file.
+
+    Parameters
+    ----------
+    setup : TuningSetup
+    progress : callable, optional
+        Called with one short line per stage (the CLI prints it).
+    """
+    say = progress or (lambda _: None)
+    config = setup.config
+    masks_by_channel: dict[str, list[tuple[int, Mask]]] = {}
+    for i, mc in enumerate(config.masks):
+        masks_by_channel.setdefault(mc.channel, []).append((i, Mask.from_config(mc)))
+
+    platform: dict[str, PlatformResponse] = {}
+    for channel in masks_by_channel:
+        source = config.df_source(channel)
+        say(f"platform DF of {channel}: {source.kind}")
+        platform[channel] = platform_response(
+            channel, source, platform=config.platform, measured=setup.measured.get(channel)
+        )
+
+    channels, budget = [], []
+    for channel, indexed in masks_by_channel.items():
+        masks = [m for _, m in indexed]
+        points, hp = [], []
+        for i, mask in indexed:
+            mode = config.mask_points(i)
+            f = mask_points(mask, platform[channel], mode, config.optimiser.dense_points)
+            points.append(f)
+            hp.append(platform[channel].at(f))
+            if mode == "dense":
+                loss = phase_budget_deg(hp[-1])
+                width = mask.phase_max_deg - mask.phase_min_deg
+                budget.append({
+                    "mask": mask.describe(), "platform_phase_loss_deg": loss, "phase_band_deg": width,
+                    "reachable_by_phase": loss <= width,
+                })
+        channels.append(ChannelProblem(channel, tuple(masks), tuple(points), tuple(hp), _broadband(config, masks)))
+
+    o = config.optimiser
+    problem = TuningProblem(
+        start=setup.cueing, free=setup.free, channels=tuple(channels), target_margin=o.target_margin,
+        broadband_weight=o.broadband_weight, max_iterations=o.max_iterations, population=o.population,
+        seed=o.seed,
+    )
+    start_eval = problem.evaluate(setup.cueing)
+    references: dict[str, list[MaskEvaluation]] = {}
+    start_params = CueingParameters.from_config(setup.cueing)
+    for ref in config.references:
+        cp = next(c for c in channels if c.channel == ref.channel)
+        scale = start_params.channel(ref.channel).scale
+        references[ref.name] = [
+            evaluate_mask(m, f, highpass_response(ref.highpass, f, scale=scale) * hp)
+            for m, f, hp in zip(cp.masks, cp.points_hz, cp.platform_at_points, strict=True)
+        ]
+    say(f"optimising {sum(p.in_objective for p in setup.free)} free parameter(s)")
+    result = _round_values(problem, optimise(problem))
+    say(result.message)
+
+    runs: list[EnvelopeRun] = []
+    env = config.envelope
+    held = tuple(p for p in setup.free if not p.in_objective)
+    if env.scenarios or env.excitations:
+
+        def check(cueing: CueingConfig, name: str) -> list[EnvelopeRun]:
+            return check_envelope(
+                cueing, config.platform, scenarios=setup.scenarios, excitations=env.excitations,
+                duration_s=env.duration_s, sample_rate_hz=env.sample_rate_hz, candidate=name,
+            )
+
+        if result.cueing != setup.cueing or held:
+            say("envelope check of the start cueing")
+            runs += check(setup.cueing, "start")
+        say("envelope check of the tuned cueing")
+        tuned_runs = check(result.cueing, "tuned")
+        if held and env.search_evaluations and not all(r.within(env.max_usage) for r in tuned_runs):
+            say(f"envelope exceeded: searching {len(held)} envelope-only parameter(s)")
+            result, tuned_runs = _envelope_search(problem, result, held, check, env.search_evaluations,
+                                                   env.max_usage)
+        runs += tuned_runs
+    return TuningResult(setup, platform, problem, result, start_eval, references, budget, runs, held)
+
+
+def _setter(base: dict, param: FreeParameter) -> Callable[[float], dict]:
+    """``u -> base`` with ``param`` set to ``param.from_unit(u)``."""
+    return lambda u: base | {param.key: param.from_unit(u)}
+
+
+def _peak_at(u: float, peak, trial) -> float:
+    return peak(trial(u))[0]
+
+
+def _envelope_search(problem: TuningProblem, result: OptimisationResult, held, check, evaluations: int,
+                     max_usage: float):
+    """Bring the peak usage within ``max_usage`` with the parameters the masks do not see.
+
+    Each continuous parameter in turn, the others at their current values: a bounded scalar
+    search (:func:`scipy.optimize.minimize_scalar`, ``evaluations`` envelope checks) for the value
+    of least peak usage over every run; if that value is within ``max_usage``, bisection (five
+    checks) back toward the start value for the smallest change that still is. The masks stay as
+    they are (these parameters are not in them). Stops at the first parameter that suffices.
+    """
+    from scipy.optimize import minimize_scalar
+
+    values = dict(result.values)
+    keys = [p.key for p in problem.free]
+
+    def peak(candidate_values: dict) -> tuple[float, CueingConfig | None, list]:
+        config = problem.candidate([candidate_values[k] for k in keys])
+        if config is None:
+            return math.inf, None, []
+        runs = check(config, "tuned")
+        worst = max((r.max_usage if r.status == "completed" else math.inf) for r in runs)
+        return worst, config, runs
+
+    best_peak, best_config, best_runs = peak(values)
+    for param in held:
+        if param.integer or best_peak <= max_usage:
+            continue
+
+        trial = _setter(dict(values), param)
+        found = minimize_scalar(_peak_at, args=(peak, trial), bounds=(0.0, 1.0), method="bounded",
+                                options={"maxiter": max(evaluations, 1), "xatol": 1e-3})
+        u_best = float(found.x)
+        trial_peak, trial_config, trial_runs = peak(trial(u_best))
+        if trial_config is not None and trial_peak <= max_usage:
+            u_ok, u_far = u_best, param.to_unit(values[param.key])
+            for _ in range(5):
+                u_mid = 0.5 * (u_ok + u_far)
+                mid = peak(trial(u_mid))
+                if mid[1] is not None and mid[0] <= max_usage:
+                    u_ok, (trial_peak, trial_config, trial_runs) = u_mid, mid
+                else:
+                    u_far = u_mid
+            u_best = u_ok
+        if trial_config is not None and trial_peak < best_peak:
+            values = trial(u_best)
+            best_peak, best_config, best_runs = trial_peak, trial_config, trial_runs
+    if best_config is None:
+        return result, best_runs
+    updated = OptimisationResult(
+        cueing=best_config, values=values, objective=result.objective,
+        start_objective=result.start_objective, evaluations=problem.evaluate(best_config),
+        met=result.met, n_evaluations=result.n_evaluations, message=result.message,
+    )
+    return updated, best_runs
+
+
+def filter_text(gain: float, denominator, *, scale: float = 1.0) -> str:
+    """``2.8·s³/(s³ + 23.31s² + 144s + 32)`` style text of a washout filter."""
+    sup = {1: "", 2: "²", 3: "³"}
+    n = len(denominator) - 1
+    terms = [f"s{sup[n]}"]
+    for k, a in enumerate(denominator[1:], start=1):
+        power = n - k
+        terms.append(f"{a:.6g}" + (f"s{sup[power]}" if power else ""))
+    k = gain * scale
+    return f"{k:.6g}·s{sup[n]}/(" + " + ".join(terms) + ")"
+
+
+def bode_curves(result: TuningResult, channel: str, *, f_min_hz: float = 0.05, f_max_hz: float = 10.0) -> list[BodeCurve]:
+    """Curves of paper FIG 19 for one channel: platform DF × start, × tuned, × each reference."""
+    plat = result.platform[channel]
+    lo, hi = plat.frequency_range_hz
+    f = np.geomspace(max(f_min_hz, lo), min(f_max_hz, hi), 400)
+    hp = plat.at(f)
+    cp = next(c for c in result.problem.channels if c.channel == channel)
+    pts = np.concatenate(cp.points_hz)
+    hp_pts = np.concatenate(cp.platform_at_points)
+    start, tuned = result.setup.cueing, result.tuned
+    curves = [BodeCurve(f"platform DF ({plat.label})", f, hp, style="--")]
+    for label, cueing in (("platform DF × start filter", start), ("platform DF × tuned filter", tuned)):
+        p = CueingParameters.from_config(cueing).channel(channel)
+        text = filter_text(p.highpass.gain, p.highpass.denominator, scale=p.scale)
+        curves.append(BodeCurve(f"{label}: {text}", f, cueing_response(cueing, channel, f) * hp,
+                                pts, cueing_response(cueing, channel, pts) * hp_pts))
+    scale = CueingParameters.from_config(start).channel(channel).scale
+    for ref in result.setup.config.references:
+        if ref.channel != channel:
+            continue
+        text = filter_text(ref.highpass.gain, ref.highpass.denominator, scale=scale)
+        curves.append(BodeCurve(
+            f"platform DF × {ref.name}: {text}", f, highpass_response(ref.highpass, f, scale=scale) * hp,
+            pts, highpass_response(ref.highpass, pts, scale=scale) * hp_pts, style="-.",
+        ))
+    return curves

@@ -1,0 +1,215 @@
+"""Tuning and OMCT files: every bad input is one ConfigError line naming the file and the key."""
+
+from __future__ import annotations
+
+import json
+import textwrap
+
+import numpy as np
+import pytest
+
+from pilsim.ident import DescribingFunction, write_describing_functions_json
+from pilsim.scenario.base import ConfigError
+from pilsim.scenario.tuning_load import load_omct, load_tuning
+
+MASK = """
+[[masks]]
+channel = "sway"
+f_min_hz = 1.0
+f_max_hz = 3.0
+magnitude_min = 0.8
+magnitude_max = 1.2
+phase_min_deg = -45.0
+phase_max_deg = 45.0
+"""
+SECOND_ORDER = """
+[platform_df.sway]
+kind = "second_order"
+natural_frequency_hz = 1.0
+damping = 0.35
+"""
+FREE_GAIN = """
+[[free]]
+key = "sway.highpass.gain"
+low = 0.5
+high = 5.0
+"""
+
+
+@pytest.fixture
+def write(tmp_path):
+    def _write(text: str, name: str = "tune.toml"):
+        path = tmp_path / name
+        path.write_text(textwrap.dedent(text))
+        return path
+
+    return _write
+
+
+def _error(path) -> str:
+    with pytest.raises(ConfigError) as info:
+        load_tuning(path)
+    message = str(info.value)
+    assert message.startswith(f"{path}: "), message
+    assert "\n" not in message
+    return message
+
+
+def test_a_good_file_loads_with_its_free_parameters(write):
+    setup = load_tuning(write(SECOND_ORDER + MASK + FREE_GAIN))
+    assert setup.config.name == "tune"
+    assert [p.key for p in setup.free] == ["sway.highpass.gain"]
+    assert setup.free[0].start == 1.0 and setup.free[0].in_objective
+    assert setup.config.mask_points(0) == "dense"
+
+
+def test_mask_with_lower_bound_above_upper_bound(write):
+    text = (SECOND_ORDER + MASK).replace("magnitude_min = 0.8", "magnitude_min = 1.3")
+    message = _error(write(text))
+    assert "masks[0]" in message and "magnitude_min = 1.3 must be below magnitude_max = 1.2" in message
+
+
+def test_phase_bounds_the_wrong_way_round(write):
+    text = (SECOND_ORDER + MASK).replace("phase_min_deg = -45.0", "phase_min_deg = 50.0")
+    assert "masks[0]" in _error(write(text)) and "phase_min_deg" in _error(write(text))
+
+
+def test_empty_frequency_interval(write):
+    text = (SECOND_ORDER + MASK).replace("f_max_hz = 3.0", "f_max_hz = 1.0")
+    message = _error(write(text))
+    assert "masks[0]" in message and "empty frequency interval" in message
+
+
+def test_bound_that_excludes_the_start_value(write):
+    text = SECOND_ORDER + MASK + FREE_GAIN.replace("low = 0.5", "low = 1.5")
+    message = _error(write(text))
+    assert "free[0].low" in message and "exclude the start value sway.highpass.gain = 1.0" in message
+
+
+def test_free_key_that_does_not_exist(write):
+    text = SECOND_ORDER + MASK + FREE_GAIN.replace("sway.highpass.gain", "sway.highpass.gian")
+    message = _error(write(text))
+    assert "free[0].key" in message and "does not exist" in message and "sway.highpass.gian" in message
+
+
+def test_free_coefficient_index_out_of_range(write):
+    text = SECOND_ORDER + MASK + FREE_GAIN.replace("sway.highpass.gain", "sway.highpass.coefficients[3]")
+    assert "free[0].key" in _error(write(text))
+
+
+def test_free_key_of_the_unused_filter_form(write):
+    text = SECOND_ORDER + MASK + FREE_GAIN.replace("sway.highpass.gain", "sway.highpass.break_frequency_hz")
+    assert "not used by this filter" in _error(write(text))
+
+
+def test_free_order_needs_the_break_frequency_form(write):
+    text = SECOND_ORDER + MASK + FREE_GAIN.replace("sway.highpass.gain", "sway.highpass.order").replace(
+        "low = 0.5", "low = 1.0").replace("high = 5.0", "high = 3.0")
+    assert "order can move only" in _error(write(text))
+
+
+def test_empty_free_range(write):
+    text = SECOND_ORDER + MASK + FREE_GAIN.replace("high = 5.0", "high = 0.5")
+    assert "free[0]" in _error(write(text)) and "empty range" in _error(write(text))
+
+
+def _df_file(tmp_path, channels=("surge", "heave")):
+    f = np.array([0.5, 1.0, 2.0, 3.0, 4.0])
+    df = DescribingFunction.from_response(f, np.exp(-1j * f))
+    path = tmp_path / "platform.json"
+    with path.open("w") as stream:
+        write_describing_functions_json(stream, {c: df for c in channels})
+    return path
+
+
+def test_identification_file_of_the_wrong_channel(write, tmp_path):
+    _df_file(tmp_path)
+    text = MASK + '\n[platform_df.sway]\nkind = "file"\npath = "platform.json"\n'
+    message = _error(write(text))
+    assert "platform_df.sway.path" in message and "'sway' not in" in message and "surge, heave" in message
+    text = MASK + '\n[platform_df.sway]\nkind = "file"\npath = "platform.json"\nchannel = "roll"\n'
+    message = _error(write(text))
+    assert "platform_df.sway.channel" in message and "'roll'" in message
+
+
+def test_identification_file_that_exists_loads_at_its_frequencies(write, tmp_path):
+    _df_file(tmp_path)
+    text = MASK + '\n[platform_df.sway]\nkind = "file"\npath = "platform.json"\nchannel = "surge"\n'
+    setup = load_tuning(write(text))
+    assert setup.config.mask_points(0) == "measured"
+    np.testing.assert_allclose(setup.measured["sway"].frequency_hz, [0.5, 1.0, 2.0, 3.0, 4.0])
+
+
+def test_identification_file_missing_or_not_json(write, tmp_path):
+    text = MASK + '\n[platform_df.sway]\nkind = "file"\npath = "nowhere.json"\n'
+    assert "platform_df.sway.path" in _error(write(text)) and "not found" in _error(write(text))
+    (tmp_path / "bad.json").write_text(json.dumps({"format": "something else"}))
+    text = MASK + '\n[platform_df.sway]\nkind = "file"\npath = "bad.json"\n'
+    assert "platform_df.sway.path" in _error(write(text))
+
+
+def test_measured_points_need_a_measured_df(write):
+    text = SECOND_ORDER + MASK.replace('channel = "sway"', 'channel = "sway"\npoints = "measured"')
+    assert "masks[0].points" in _error(write(text))
+
+
+def test_model_harmonics_must_cover_a_dense_mask(write):
+    text = MASK + '\n[platform_df.sway]\nkind = "model"\nharmonics = [1, 2, 5]\n'
+    assert "masks[0]" in _error(write(text)) and "covers" in _error(write(text))
+
+
+def test_cueing_table_and_cueing_from_together(write):
+    write('name = "s"\n', "scenario.toml")
+    text = 'cueing_from = "scenario.toml"\n[cueing.sway]\nscale = 0.5\n' + SECOND_ORDER + MASK
+    assert "either a [cueing] table or cueing_from" in _error(write(text))
+
+
+def test_cueing_from_a_scenario(write):
+    write('name = "s"\n[cueing.sway.highpass]\ngain = 2.0\ncoefficients = [6.0, 10.0, 2.0]\n', "scenario.toml")
+    setup = load_tuning(write('cueing_from = "scenario.toml"\n' + SECOND_ORDER + MASK + FREE_GAIN.replace("high = 5.0", "high = 3.0")))
+    assert setup.cueing.sway.highpass.gain == 2.0 and setup.free[0].start == 2.0
+    message = _error(write('cueing_from = "missing.toml"\n' + SECOND_ORDER + MASK))
+    assert "cueing_from" in message and "not found" in message
+
+
+def test_unknown_key_and_missing_masks(write):
+    assert "masks: required key is missing" in _error(write(SECOND_ORDER))
+    assert "optimiser.speed: unknown key" in _error(write(SECOND_ORDER + MASK + "[optimiser]\nspeed = 3\n"))
+
+
+def test_envelope_scenario_that_is_missing(write):
+    text = SECOND_ORDER + MASK + '[envelope]\nscenarios = ["none.toml"]\n'
+    assert "envelope.scenarios[0]" in _error(write(text))
+
+
+def test_excitation_amplitude_of_the_wrong_kind(write):
+    text = SECOND_ORDER + MASK + '[[envelope.excitations]]\nchannel = "roll"\namplitude_mps2 = 1.0\n'
+    assert "envelope.excitations[0]" in _error(write(text))
+
+
+def test_omct_file_errors_name_the_key(write):
+    path = write('[omct]\ntests = ["pitch", "wobble"]\n', "omct.toml")
+    with pytest.raises(ConfigError, match=r"omct\.tests\[1\]"):
+        load_omct(path)
+    path = write('[omct]\nfrequencies_radps = [0.0]\n', "omct.toml")
+    with pytest.raises(ConfigError, match=r"omct\.frequencies_radps\[0\]"):
+        load_omct(path)
+    assert load_omct(write("[omct]\nplatform = \"ideal\"\n", "omct.toml")).config.omct.platform == "ideal"
+
+
+def test_identification_rate_must_fit_the_agard_window(write):
+    text = MASK + '\n[platform_df.sway]\nkind = "model"\nsample_rate_hz = 100.0\n'
+    assert "platform_df.sway" in _error(write(text)) and "whole number of samples" in _error(write(text))
+
+
+def test_too_many_order_combinations(write):
+    channels = ("surge", "sway", "heave", "roll")
+    text = "".join(
+        MASK.replace('"sway"', f'"{c}"') + SECOND_ORDER.replace(".sway]", f".{c}]")
+        + f"[cueing.{c}.highpass]\norder = 3\nbreak_frequency_hz = 0.3\ndamping = 0.7\n"
+        "first_order_break_frequency_hz = 0.03\n"
+        + f'[[free]]\nkey = "{c}.highpass.order"\nlow = 1\nhigh = 3\n'
+        for c in channels
+    )
+    assert "81 combinations" in _error(write(text))
+    assert len(load_tuning(write(text.replace("low = 1\nhigh = 3", "low = 2\nhigh = 3"))).free) == 4

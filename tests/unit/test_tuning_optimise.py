@@ -1,0 +1,157 @@
+"""The optimiser: the paper's sway example, an independent check of the result, determinism,
+several channels at once and the "cannot meet" path."""
+
+from __future__ import annotations
+
+import dataclasses
+import textwrap
+import tomllib
+
+import numpy as np
+import pytest
+from scipy.signal import freqs
+
+from pilsim.scenario.cueing import CueingConfig
+from pilsim.scenario.tuning import EnvelopeCheckConfig
+from pilsim.scenario.tuning_load import load_tuning
+from pilsim.tuning import cueing_toml, optimise, run_tuning
+from tests.conftest import EXPERIMENTS
+
+
+def _without_envelope(setup):
+    config = setup.config.model_copy(update={"envelope": EnvelopeCheckConfig()})
+    return dataclasses.replace(setup, config=config, scenarios=())
+
+
+@pytest.fixture(scope="module")
+def paper_example():
+    return run_tuning(_without_envelope(load_tuning(EXPERIMENTS / "tune-sway.toml")))
+
+
+def _experiment_platform(f_hz: np.ndarray) -> np.ndarray:
+    # experiments/tune-sway.toml, written out here independently of pilsim.tuning.
+    s = 2j * np.pi * f_hz
+    wn, zeta = 2 * np.pi * 1.0, 0.35
+    return (0.5 * s**2 + 2 * zeta * wn * s + wn**2) / (s**2 + 2 * zeta * wn * s + wn**2)
+
+
+def test_nominal_filter_misses_and_tuned_filter_meets_the_paper_mask(paper_example):
+    start = paper_example.start_evaluations["sway"][0]
+    tuned = paper_example.optimisation.evaluations["sway"][0]
+    assert not start.met and start.worst_magnitude_margin < -0.3  # |H| ≈ 0.48 at 3 Hz
+    assert tuned.met and tuned.worst_margin > 0.05
+    assert paper_example.optimisation.met and paper_example.success
+    paper = paper_example.reference_evaluations["paper §4.3 modified filter"][0]
+    # Evaluated beside ours on the same points; on this platform model it leads too much at 1 Hz.
+    assert paper.frequency_hz.size == tuned.frequency_hz.size
+    assert paper.worst_phase_margin_deg < 0.0
+
+
+def test_tuned_filter_meets_the_mask_by_an_independent_computation(paper_example):
+    text = cueing_toml(paper_example.tuned)
+    sway = CueingConfig.model_validate(tomllib.loads(text)["cueing"]).sway
+    assert sway.highpass.coefficients is not None and sway.highpass.order == 3
+    num = [sway.scale * sway.highpass.gain, 0.0, 0.0, 0.0]
+    den = [1.0, *sway.highpass.coefficients]
+    f = np.geomspace(1.0, 3.0, 401)  # ten times denser than the optimiser's grid
+    _, h_filter = freqs(num, den, worN=2 * np.pi * f)
+    h = h_filter * _experiment_platform(f)
+    magnitude, phase = np.abs(h), np.degrees(np.angle(h))
+    assert magnitude.min() >= 0.8 and magnitude.max() <= 1.2, (magnitude.min(), magnitude.max())
+    assert np.abs(phase).max() <= 45.0, np.abs(phase).max()
+
+
+def test_same_seed_same_result(paper_example):
+    again = optimise(paper_example.problem)
+    raw = paper_example.optimisation.values
+    for key, value in again.values.items():
+        assert value == pytest.approx(raw[key], rel=2e-3)  # the result was rounded to 4 digits
+
+
+def _write(tmp_path, text):
+    path = tmp_path / "tune.toml"
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+MASK = """
+[[masks]]
+channel = "{channel}"
+f_min_hz = {f_min}
+f_max_hz = {f_max}
+magnitude_min = 0.8
+magnitude_max = 1.2
+phase_min_deg = -45.0
+phase_max_deg = 45.0
+"""
+
+
+def test_cannot_meet_reports_the_best_result_and_the_remaining_violation(tmp_path):
+    # A plain second-order platform resonating near 0.9 Hz, with the 34 ms delay: its phase falls
+    # by about 100 deg between 1 and 3 Hz, more than the 90 deg band.
+    text = """
+    [platform_df.sway]
+    kind = "second_order"
+    natural_frequency_hz = 1.0
+    damping = 0.35
+    delay_ms = 34.0
+    [optimiser]
+    max_iterations = 40
+    [[free]]
+    key = "sway.highpass.gain"
+    low = 0.5
+    high = 5.0
+    [[free]]
+    key = "sway.highpass.coefficients[0]"
+    low = 1.0
+    high = 60.0
+    """ + MASK.format(channel="sway", f_min=1.0, f_max=3.0)
+    result = run_tuning(load_tuning(_write(tmp_path, text)))
+    opt = result.optimisation
+    assert not opt.met and not result.success
+    assert opt.message.startswith("cannot meet sway 1-3 Hz")
+    assert opt.remaining_violation > 0.0 and opt.worst_margin < 0.0
+    assert opt.objective < opt.start_objective
+    budget = result.phase_budget[0]
+    assert budget["platform_phase_loss_deg"] > 90.0 and not budget["reachable_by_phase"]
+
+
+def test_several_channels_at_once_and_an_enumerated_order(tmp_path):
+    text = """
+    [cueing.heave.highpass]
+    order = 3
+    break_frequency_hz = 0.5
+    damping = 0.7
+    first_order_break_frequency_hz = 0.05
+    [platform_df.surge]
+    kind = "second_order"
+    natural_frequency_hz = 8.0
+    damping = 0.7
+    [platform_df.heave]
+    kind = "second_order"
+    natural_frequency_hz = 8.0
+    damping = 0.7
+    [optimiser]
+    max_iterations = 60
+    [[free]]
+    key = "surge.highpass.coefficients[1]"
+    low = 0.5
+    high = 20.0
+    [[free]]
+    key = "surge.highpass.coefficients[2]"
+    low = 0.1
+    high = 5.0
+    [[free]]
+    key = "heave.highpass.break_frequency_hz"
+    low = 0.02
+    high = 1.0
+    [[free]]
+    key = "heave.highpass.order"
+    low = 2
+    high = 3
+    """ + MASK.format(channel="surge", f_min=1.0, f_max=3.0) + MASK.format(channel="heave", f_min=0.5, f_max=2.0)
+    result = run_tuning(load_tuning(_write(tmp_path, text)))
+    assert not all(ev.met for evs in result.start_evaluations.values() for ev in evs)
+    assert result.optimisation.met, result.optimisation.message
+    assert set(result.optimisation.evaluations) == {"surge", "heave"}
+    assert result.optimisation.values["heave.highpass.order"] in (2, 3)
