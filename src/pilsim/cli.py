@@ -7,7 +7,6 @@ Exit codes: 0 success; 1 a run that failed or diverged after it started (its log
 from __future__ import annotations
 
 import json
-import math
 import sys
 from datetime import datetime
 from pathlib import Path
@@ -80,8 +79,10 @@ def run(scenario_file: Path, out_dir: Path | None, realtime: bool, duration_s: f
     finally:
         prepared.close()
     metrics = {"scenario": scenario.name, "scenario_file": str(scenario_file), **result.as_dict()}
-    metrics.update(_log_metrics(out / "run.mcap"))
-    (out / "metrics.json").write_text(json.dumps(_finite(metrics), indent=2, allow_nan=False) + "\n")
+    from pilsim.report import dumps, log_metrics
+
+    metrics.update(log_metrics(out / "run.mcap"))
+    (out / "metrics.json").write_text(dumps(metrics))
     line = (
         f"{result.status.value}: {result.frames} frames, {result.sim_time_s:.1f} s simulated in "
         f"{result.wall_time_s:.2f} s ({result.realtime_factor:.1f}x real time) -> {out}"
@@ -179,12 +180,13 @@ def _write_identification(out: Path, config, result) -> None:
     from pilsim.ident import write_describing_functions_csv, write_describing_functions_json
     from pilsim.ident.plots import write_bode_html, write_bode_png
     from pilsim.ident.summary import markdown_table, platform_dynamics_toml
+    from pilsim.report import json_safe
 
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise _bad_input(f"{out}: cannot write output: {exc.strerror or exc}") from None
-    metadata = {"name": config.name, "config": config.model_dump(mode="json"), "delays": _finite(result.delays)}
+    metadata = {"name": config.name, "config": config.model_dump(mode="json"), "delays": json_safe(result.delays)}
     with (out / "describing_functions.json").open("w") as stream:
         write_describing_functions_json(stream, result.describing, fits=result.fits, metadata=metadata)
     with (out / "describing_functions.csv").open("w") as stream:
@@ -203,34 +205,13 @@ def _write_identification(out: Path, config, result) -> None:
             write_bode_html(stream, channels, fits=fits or None, title=title)
 
 
-def _finite(value):
-    """The same data with NaN and infinities as null (JSON has no such numbers)."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite(v) for v in value]
-    return value
-
-
-def _log_metrics(path: Path) -> dict:
-    """Cue-fidelity and envelope metrics from the finished log (empty if it has too few frames)."""
-    from pilsim.record import LogError, read_log
-    from pilsim.report import run_metrics
-
-    try:
-        return run_metrics(read_log(path))
-    except LogError as exc:
-        return {"log_metrics_error": str(exc)}
-
-
 def _register_subcommands() -> None:
     # Commands whose code lives with its package (tuning, batch) join the group here.
+    from pilsim.runner.batch_command import batch, bench
     from pilsim.tuning.command import omct, tune
 
-    main.add_command(tune)
-    main.add_command(omct)
+    for command in (tune, omct, batch, bench):
+        main.add_command(command)
 
 
 _register_subcommands()

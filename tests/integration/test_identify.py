@@ -12,7 +12,7 @@ from click.testing import CliRunner
 from pilsim.cli import main
 from pilsim.ident.session import excitation_for, run_identification, simulate
 from pilsim.scenario import validate_model
-from pilsim.scenario.identify import IdentifyConfig, IdentPath
+from pilsim.scenario.identify import IdentifyConfig
 
 SMALL = """
 name = "small"

@@ -10,7 +10,7 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from pilsim.errors import SetupError
 from pilsim.pilot.mapping import map_axis
-from pilsim.scenario.pilot import Control, JoystickMessage, LivePilotConfig
+from pilsim.scenario.pilot import JoystickMessage, LivePilotConfig
 from pilsim.signals import Controls
 
 _INVALID_AXIS = 32767

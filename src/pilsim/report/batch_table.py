@@ -168,6 +168,11 @@ def _cell(value: Any) -> str:
     return str(value)
 
 
+def write_text(path: Path, text: str) -> None:
+    """Write a text file atomically."""
+    _replace(path, text.encode())
+
+
 def _replace(path: Path, content: bytes) -> None:
     # Readers (and a Ctrl-C half way) see the old table or the new one, never a mix.
     temporary = path.with_name(path.name + ".tmp")

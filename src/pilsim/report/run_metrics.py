@@ -7,13 +7,15 @@ truncated logs from killed runs) can be recomputed at any time.
 from __future__ import annotations
 
 import json
+import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from pilsim.perception import cue_fidelity_metrics, detect_exceedances
 from pilsim.platform import RECOMMENDED_MAX_USAGE, Intervention, usage_summary
-from pilsim.record import LogError, RunLog
+from pilsim.record import LogError, RunLog, read_log
 from pilsim.record.topics import CUEING, PERCEPTION, PLATFORM
 from pilsim.scenario.model import Scenario
 
@@ -139,6 +141,25 @@ def _interventions(log: RunLog, n: int) -> dict[str, int]:
     return {kind.name.lower(): int(counts[kind]) for kind in Intervention}
 
 
+def log_metrics(path: Path) -> dict[str, Any]:
+    """:func:`run_metrics` of the log at ``path``, or ``{"log_metrics_error": ...}`` if it cannot."""
+    try:
+        return run_metrics(read_log(path))
+    except LogError as exc:
+        return {"log_metrics_error": str(exc)}
+
+
+def json_safe(value: Any) -> Any:
+    """The same data with NaN and infinities as None (JSON has no such numbers)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
+
+
 def dumps(metrics: dict[str, Any]) -> str:
     """JSON text of a metrics dict (NaN-free: undefined values are null)."""
-    return json.dumps(metrics, indent=2, allow_nan=False) + "\n"
+    return json.dumps(json_safe(metrics), indent=2, allow_nan=False) + "\n"
