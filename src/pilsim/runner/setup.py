@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import json
 import platform as _platform
 from dataclasses import dataclass
@@ -166,6 +167,14 @@ def execute(prepared: PreparedRun, stream: IO[bytes], *, realtime: bool = False)
         sim = scenario.simulation
         n_frames = int(round(sim.duration_s * sim.rate_hz))
         pacer = RealtimePacer(sim.dt_s) if realtime else None
+        if realtime:
+            # Everything built during set-up (JSBSim, models, imports) is long-lived: moving it
+            # out of the collector's reach keeps full collections short, so they do not
+            # make a paced frame late.
+            gc.collect()
+            gc.freeze()
         return run_loop(prepared.stages, rate_hz=sim.rate_hz, n_frames=n_frames, recorder=recorder, pacer=pacer)
     finally:
+        if realtime:
+            gc.unfreeze()
         recorder.finish()
