@@ -82,11 +82,19 @@ class ProcessPoolBackend:
         """Run ``specs`` and yield ``(spec, metrics)`` as each run ends (in completion order)."""
         self._out_dir = out_dir
         pending = deque(specs)
+        # Runs that were in flight when a worker died run one at a time until each has passed,
+        # so a crash can only take down the run that causes it.
+        suspects: deque[RunSpec] = deque()
         crashes: Counter[str] = Counter()
-        while pending or self._running:
-            while pending and len(self._running) < self.workers:
-                spec = pending.popleft()
-                self._running[self._pool.submit(self._run, spec, out_dir)] = spec
+        while pending or suspects or self._running:
+            if suspects:
+                if not self._running:
+                    spec = suspects.popleft()
+                    self._running[self._pool.submit(self._run, spec, out_dir)] = spec
+            else:
+                while pending and len(self._running) < self.workers:
+                    spec = pending.popleft()
+                    self._running[self._pool.submit(self._run, spec, out_dir)] = spec
             done, _ = wait(self._running, return_when=FIRST_COMPLETED)
             broken = False
             for future in done:
@@ -99,11 +107,13 @@ class ProcessPoolBackend:
                 except Exception as exc:  # noqa: BLE001 - e.g. a spec that does not pickle
                     yield spec, lost_run(spec, out_dir, type(exc).__name__, str(exc))
             if broken:
-                yield from self._recover(pending, crashes)
+                yield from self._recover(suspects, crashes)
 
-    def _recover(self, pending: deque, crashes: Counter) -> Iterator[tuple[RunSpec, dict[str, Any]]]:
+    def _recover(self, suspects: deque, crashes: Counter) -> Iterator[tuple[RunSpec, dict[str, Any]]]:
         # A dead worker breaks the whole pool: every run in flight is lost with it. Each is tried
-        # again in a new pool, unless it was in flight at a crash before (then it is the suspect).
+        # again alone in a new pool; a run whose worker dies while it runs alone, or that was in
+        # flight at _MAX_CRASHES crashes, is the cause and is recorded as failed.
+        alone = len(self._running) == 1
         lost = []
         for future, spec in self._running.items():
             if future.done() and future.exception() is None:
@@ -113,13 +123,13 @@ class ProcessPoolBackend:
         self._running.clear()
         self._pool.shutdown(wait=True, cancel_futures=True)
         self._pool = self._new_pool()
-        for spec in reversed(lost):
+        for spec in lost:
             crashes[spec.run_id] += 1
-            if crashes[spec.run_id] >= _MAX_CRASHES:
+            if alone or crashes[spec.run_id] >= _MAX_CRASHES:
                 detail = f"the worker process died {crashes[spec.run_id]} times during this run"
                 yield spec, lost_run(spec, self._out_dir, "worker_crashed", detail)
             else:
-                pending.appendleft(spec)
+                suspects.append(spec)
 
     def stop(self) -> list[tuple[RunSpec, dict[str, Any]]]:
         """After a Ctrl-C: interrupt the runs in flight and collect their records.
