@@ -10,6 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from pilsim.signals import AircraftMotion, Controls
 
 
@@ -190,24 +192,22 @@ WAKE = Topic(
 ALL_TOPICS: tuple[Topic, ...] = (WAKE, AIRCRAFT_STATE, CONTROLS, LIVE_INPUT, CUEING, PLATFORM, PERCEPTION)
 
 
+def fields_message(topic: Topic, source: Any) -> dict[str, Any]:
+    """Message of ``topic`` whose every schema property is the attribute of that name of ``source``.
+
+    The schema is the one list of fields, so a message can never drift from its schema; arrays
+    become JSON arrays.
+    """
+    out = {}
+    for name in topic.schema["properties"]:
+        value = getattr(source, name)
+        out[name] = value.tolist() if isinstance(value, np.ndarray) else value
+    return out
+
+
 def aircraft_state_message(motion: AircraftMotion) -> dict[str, Any]:
     """Message of :data:`AIRCRAFT_STATE` for one frame."""
-    return {
-        "time_s": motion.time_s,
-        "position_ned_m": motion.position_ned_m.tolist(),
-        "altitude_m": motion.altitude_m,
-        "altitude_agl_m": motion.altitude_agl_m,
-        "attitude_rad": motion.attitude_rad.tolist(),
-        "velocity_body_mps": motion.velocity_body_mps.tolist(),
-        "calibrated_airspeed_mps": motion.calibrated_airspeed_mps,
-        "alpha_rad": motion.alpha_rad,
-        "beta_rad": motion.beta_rad,
-        "f_cg_body_mps2": motion.f_cg_body_mps2.tolist(),
-        "omega_body_radps": motion.omega_body_radps.tolist(),
-        "omega_dot_body_radps2": motion.omega_dot_body_radps2.tolist(),
-        "r_pilot_body_m": motion.r_pilot_body_m.tolist(),
-        "f_pilot_ref_body_mps2": motion.f_pilot_ref_body_mps2.tolist(),
-    }
+    return fields_message(AIRCRAFT_STATE, motion)
 
 
 def controls_message(controls: Controls, command: dict[str, float]) -> dict[str, Any]:
@@ -225,12 +225,7 @@ def controls_message(controls: Controls, command: dict[str, float]) -> dict[str,
 
 def live_input_message(pilot: Any) -> dict[str, Any]:
     """Message of :data:`LIVE_INPUT` for one frame (``pilot`` is a LiveMavlinkPilot)."""
-    return {
-        "connected": pilot.connected,
-        "packets": pilot.packets,
-        "malformed": pilot.malformed,
-        "fallbacks": pilot.fallbacks,
-    }
+    return fields_message(LIVE_INPUT, pilot)
 
 
 def cueing_message(output: Any, motion: AircraftMotion) -> dict[str, Any]:
@@ -250,29 +245,9 @@ def cueing_message(output: Any, motion: AircraftMotion) -> dict[str, Any]:
 
 def platform_message(state: Any) -> dict[str, Any]:
     """Message of :data:`PLATFORM` for one frame (``state`` is a PlatformState)."""
-    return {
-        "pose_cmd": state.pose_cmd.tolist(),
-        "pose_ref": state.pose_ref.tolist(),
-        "pose": state.pose.tolist(),
-        "velocity": state.velocity.tolist(),
-        "acceleration": state.acceleration.tolist(),
-        "leg_length_m": state.leg_length_m.tolist(),
-        "leg_rate_mps": state.leg_rate_mps.tolist(),
-        "actuator_usage": state.actuator_usage.tolist(),
-        "dof_usage": state.dof_usage.tolist(),
-        "f_centroid_cabin_mps2": state.f_centroid_cabin_mps2.tolist(),
-        "f_pilot_cabin_mps2": state.f_pilot_cabin_mps2.tolist(),
-        "omega_cabin_radps": state.omega_cabin_radps.tolist(),
-        "f_seat_sensor_mps2": state.f_seat_sensor_mps2.tolist(),
-        "interventions": state.interventions.tolist(),
-    }
+    return fields_message(PLATFORM, state)
 
 
 def perception_message(cues: Any) -> dict[str, Any]:
     """Message of :data:`PERCEPTION` for one frame (``cues`` is a PerceivedCues)."""
-    return {
-        "f_aircraft_mps2": cues.f_aircraft_mps2.tolist(),
-        "omega_aircraft_radps": cues.omega_aircraft_radps.tolist(),
-        "f_simulator_mps2": cues.f_simulator_mps2.tolist(),
-        "omega_simulator_radps": cues.omega_simulator_radps.tolist(),
-    }
+    return fields_message(PERCEPTION, cues)
