@@ -145,8 +145,9 @@ def log_metrics(path: Path) -> dict[str, Any]:
     """:func:`run_metrics` of the log at ``path``, or ``{"log_metrics_error": ...}`` if it cannot."""
     try:
         return run_metrics(read_log(path))
-    except LogError as exc:
-        return {"log_metrics_error": str(exc)}
+    except (LogError, ValueError) as exc:
+        # The run's own figures are written whatever happens here; say why these are missing.
+        return {"log_metrics_error": f"{type(exc).__name__}: {exc}" if not isinstance(exc, LogError) else str(exc)}
 
 
 def json_safe(value: Any) -> Any:
