@@ -21,3 +21,15 @@ def write_scenario(tmp_path: Path):
         return path
 
     return write
+
+
+def run_scenario(path: Path):
+    """Run a scenario file in process; return ``(RunLog, RunResult)``, the log at ``path.mcap``."""
+    from pilsim.record import read_log
+    from pilsim.runner import execute, prepare_run
+    from pilsim.scenario import load_scenario
+
+    log_path = path.with_suffix(".mcap")
+    with prepare_run(load_scenario(path), path) as prepared, log_path.open("wb") as stream:
+        result = execute(prepared, stream)
+    return read_log(log_path), result

@@ -57,17 +57,17 @@ def validate(scenario_file: Path) -> None:
               help="Override simulation.duration_s, s.")
 def run(scenario_file: Path, out_dir: Path | None, realtime: bool, duration_s: float | None) -> None:
     """Run SCENARIO_FILE and write run.mcap and metrics.json."""
+    from pilsim.report import dumps, log_metrics
     from pilsim.runner import RunStatus, execute, prepare_run
 
     try:
         scenario = load_scenario(scenario_file)
         if duration_s is not None:
-            simulation = scenario.simulation.model_copy(update={"duration_s": duration_s})
-            scenario = scenario.model_copy(update={"simulation": simulation})
+            scenario = scenario.with_simulation(duration_s=duration_s)
         prepared = prepare_run(scenario, scenario_file, realtime=realtime)
     except ConfigError as exc:
         raise _bad_input(str(exc)) from None
-    try:
+    with prepared:
         out = out_dir or Path("runs") / f"{scenario.name}-{datetime.now():%Y%m%d-%H%M%S}"
         try:
             out.mkdir(parents=True, exist_ok=True)
@@ -75,12 +75,8 @@ def run(scenario_file: Path, out_dir: Path | None, realtime: bool, duration_s: f
         except OSError as exc:
             raise _bad_input(f"{out}: cannot write output: {exc.strerror or exc}") from None
         with stream:
-            result = execute(prepared, stream, realtime=realtime)
-    finally:
-        prepared.close()
+            result = execute(prepared, stream)
     metrics = {"scenario": scenario.name, "scenario_file": str(scenario_file), **result.as_dict()}
-    from pilsim.report import dumps, log_metrics
-
     metrics.update(log_metrics(out / "run.mcap"))
     (out / "metrics.json").write_text(dumps(metrics))
     line = (

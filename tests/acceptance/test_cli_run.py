@@ -163,11 +163,9 @@ def test_exception_in_a_stage_leaves_readable_log(tmp_path, write_scenario):
             pass
 
     path = write_scenario(SHORT.format(duration=5.0, seed=0))
-    prepared = prepare_run(load_scenario(path), path)
-    prepared.stages.append(Boom())
-    with (tmp_path / "run.mcap").open("wb") as stream:
+    with prepare_run(load_scenario(path), path) as prepared, (tmp_path / "run.mcap").open("wb") as stream:
+        prepared.stages.append(Boom())
         result = execute(prepared, stream)
-    prepared.close()
     assert result.status is RunStatus.FAILED and "sensor exploded" in result.detail
     log = read_log(tmp_path / "run.mcap")
     assert not log.truncated

@@ -2,16 +2,11 @@
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
 import pytest
 
-from pilsim.record import read_log
 from pilsim.record.topics import AIRCRAFT_STATE, WAKE
-from pilsim.runner import execute, prepare_run
-from pilsim.scenario import load_scenario
-from tests.conftest import EXPERIMENTS
+from tests.conftest import EXPERIMENTS, run_scenario
 
 EXPERIMENT = EXPERIMENTS / "wake-encounter.toml"
 
@@ -20,16 +15,9 @@ def _run(tmp_path, pilot_kind: str):
     text = EXPERIMENT.read_text().replace('kind = "synthetic"', f'kind = "{pilot_kind}"')
     path = tmp_path / f"wake-{pilot_kind}.toml"
     path.write_text(text)
-    prepared = prepare_run(load_scenario(path), path)
-    stream = io.BytesIO()
-    try:
-        result = execute(prepared, stream)
-    finally:
-        prepared.close()
+    log, result = run_scenario(path)
     assert result.status.value == "completed", result.detail
-    out = tmp_path / f"{pilot_kind}.mcap"
-    out.write_bytes(stream.getvalue())
-    return read_log(out), result
+    return log, result
 
 
 @pytest.fixture(scope="module")

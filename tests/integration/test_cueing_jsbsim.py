@@ -2,16 +2,12 @@
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
 import pytest
 
 from pilsim.cueing import cockpit_specific_force
-from pilsim.record import read_log
 from pilsim.record.topics import AIRCRAFT_STATE, CUEING
-from pilsim.runner import execute, prepare_run
-from pilsim.scenario import load_scenario
+from tests.conftest import run_scenario
 
 MANEUVER = """
 [aircraft]
@@ -43,16 +39,9 @@ pulse_s = 1.5
 def maneuver_log(tmp_path_factory):
     path = tmp_path_factory.mktemp("eq1") / "maneuver.toml"
     path.write_text(MANEUVER)
-    prepared = prepare_run(load_scenario(path), path)
-    stream = io.BytesIO()
-    try:
-        result = execute(prepared, stream)
-    finally:
-        prepared.close()
+    log, result = run_scenario(path)
     assert result.status.value == "completed"
-    out = path.parent / "run.mcap"
-    out.write_bytes(stream.getvalue())
-    return read_log(out), result
+    return log, result
 
 
 def _relative_rms(ours: np.ndarray, ref: np.ndarray) -> np.ndarray:

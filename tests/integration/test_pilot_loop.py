@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import json
 import socket
 import subprocess
@@ -14,21 +13,7 @@ from pymavlink.dialects.v10 import ardupilotmega as mavlink
 
 from pilsim.record import read_log
 from pilsim.record.topics import AIRCRAFT_STATE, CONTROLS, LIVE_INPUT
-from pilsim.runner import execute, prepare_run
-from pilsim.scenario import load_scenario
-from tests.conftest import EXPERIMENTS
-
-
-def _run(path):
-    prepared = prepare_run(load_scenario(path), path)
-    stream = io.BytesIO()
-    try:
-        result = execute(prepared, stream)
-    finally:
-        prepared.close()
-    out = path.with_suffix(".mcap")
-    out.write_bytes(stream.getvalue())
-    return read_log(out), result
+from tests.conftest import EXPERIMENTS, run_scenario
 
 
 def test_motion_feedback_changes_how_the_pilot_flies(tmp_path):
@@ -37,7 +22,7 @@ def test_motion_feedback_changes_how_the_pilot_flies(tmp_path):
     plain.write_text(base)
     fed = tmp_path / "fed.toml"
     fed.write_text(base.replace('kind = "synthetic"', 'kind = "synthetic"\n[pilot.roll]\nmotion_feedback_s = 0.5'))
-    logs = {name: _run(path)[0] for name, path in (("plain", plain), ("fed", fed))}
+    logs = {name: run_scenario(path)[0] for name, path in (("plain", plain), ("fed", fed))}
     a = {k: log.series(CONTROLS.name, "input.aileron") for k, log in logs.items()}
     # Nearly the same before the wake is met; once the simulator rolls, the perceived roll rate
     # enters the loop and the pilot's aileron differs.
@@ -51,7 +36,7 @@ def test_gust_reaches_the_aircraft(tmp_path):
         '[aircraft]\nname = "A320"\n[simulation]\nduration_s = 6.0\nmotion_settle_s = 0.0\n'
         '[[disturbance.gusts]]\naxis = "down"\namplitude_mps = -8.0\nduration_s = 2.0\nstart_s = 1.0\n'
     )
-    log, _ = _run(path)
+    log, _ = run_scenario(path)
     alpha = np.degrees(log.series(AIRCRAFT_STATE.name, "alpha_rad"))
     # An 8 m/s updraft at about 150 m/s (3 deg of angle of attack) while the aircraft responds:
     # alpha rises by more than a degree during the gust's first half, nothing before it.

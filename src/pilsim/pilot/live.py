@@ -9,12 +9,10 @@ from collections.abc import Callable
 from pymavlink.dialects.v20 import common as mavlink
 
 from pilsim.errors import SetupError
-from pilsim.pilot.mapping import map_axis
-from pilsim.scenario.pilot import JoystickMessage, LivePilotConfig
+from pilsim.pilot.mapping import INVALID_AXIS, MAVLINK_TYPE, map_axis
+from pilsim.scenario.pilot import LivePilotConfig
 from pilsim.signals import Controls
 
-_INVALID_AXIS = 32767
-_MAVLINK_TYPE = {JoystickMessage.MANUAL_CONTROL: "MANUAL_CONTROL", JoystickMessage.RC_CHANNELS: "RC_CHANNELS"}
 
 
 class LiveMavlinkPilot:
@@ -37,7 +35,7 @@ class LiveMavlinkPilot:
         self.config = config
         self._clock = clock
         self._mapping = config.resolved_mapping()
-        self._wanted = _MAVLINK_TYPE[config.message]
+        self._wanted = MAVLINK_TYPE[config.message]
         self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
             self._socket.bind((config.host, config.port))
@@ -77,7 +75,7 @@ class LiveMavlinkPilot:
                 values = message.to_dict()
                 for control, axis in self._mapping.items():
                     raw = values.get(axis.field)
-                    if raw is None or raw == _INVALID_AXIS:
+                    if raw is None or raw == INVALID_AXIS:
                         continue
                     self._values[control] = float(map_axis(float(raw), axis))
                 self.packets += 1

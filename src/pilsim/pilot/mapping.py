@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from pilsim.scenario.pilot import AxisMapping
+from pilsim.scenario.pilot import AxisMapping, JoystickMessage
+
+INVALID_AXIS = 32767
+"""MANUAL_CONTROL marks an axis it does not send with INT16_MAX."""
+
+MAVLINK_TYPE = {JoystickMessage.MANUAL_CONTROL: "MANUAL_CONTROL", JoystickMessage.RC_CHANNELS: "RC_CHANNELS"}
+"""MAVLink message name of each joystick message kind."""
 
 
 def map_axis(raw: np.ndarray | float, mapping: AxisMapping) -> np.ndarray:

@@ -9,13 +9,10 @@ from pathlib import Path
 import numpy as np
 
 from pilsim.errors import SetupError
-from pilsim.pilot.mapping import map_axis
+from pilsim.pilot.mapping import INVALID_AXIS, MAVLINK_TYPE, map_axis
 from pilsim.scenario.pilot import Control, JoystickMessage, ReplayPilotConfig
 from pilsim.signals import Controls
 
-# MANUAL_CONTROL marks an axis it does not send with INT16_MAX.
-_INVALID_AXIS = 32767
-_MAVLINK_TYPE = {JoystickMessage.MANUAL_CONTROL: "MANUAL_CONTROL", JoystickMessage.RC_CHANNELS: "RC_CHANNELS"}
 
 
 @dataclass(frozen=True)
@@ -44,7 +41,7 @@ def read_tlog(path: Path, config: ReplayPilotConfig) -> JoystickTrace:
     """
     from pymavlink import mavutil
 
-    wanted = _MAVLINK_TYPE[config.message]
+    wanted = MAVLINK_TYPE[config.message]
     mapping = config.resolved_mapping()
     try:
         connection = mavutil.mavlink_connection(str(path), notimestamps=False)
@@ -62,7 +59,7 @@ def read_tlog(path: Path, config: ReplayPilotConfig) -> JoystickTrace:
                 if axis.field not in values:
                     raise SetupError(f"pilot.mapping.{control.value}.field", f"{path}: {wanted} has no field {axis.field!r}")
                 value = float(values[axis.field])
-                if config.message is JoystickMessage.MANUAL_CONTROL and value == _INVALID_AXIS:
+                if config.message is JoystickMessage.MANUAL_CONTROL and value == INVALID_AXIS:
                     value = raw[control][-1] if raw[control] else axis.center
                 raw[control].append(value)
             times.append(float(message._timestamp))

@@ -103,11 +103,8 @@ def _run(spec: RunSpec, folder: Path) -> dict[str, Any]:
     except ConfigError as exc:
         # Valid tables that cannot be set up (an aircraft that does not trim) fail this run only.
         return _stopped(RunStatus.FAILED, "setup_failed", str(exc))
-    try:
-        with (folder / LOG_FILE).open("wb") as stream:
-            result = execute(prepared, stream)
-    finally:
-        prepared.close()
+    with prepared, (folder / LOG_FILE).open("wb") as stream:
+        result = execute(prepared, stream)
     out = result.as_dict()
     if result.status is not RunStatus.INTERRUPTED:
         out.update(log_metrics(folder / LOG_FILE))

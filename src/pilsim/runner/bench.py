@@ -37,15 +37,9 @@ TARGETS = {
 _JSBSIM_FRAME_FACTOR = 5
 
 
-def with_simulation(scenario: Scenario, **changes: Any) -> Scenario:
-    """The scenario with ``[simulation]`` keys changed."""
-    return scenario.model_copy(update={"simulation": scenario.simulation.model_copy(update=changes)})
-
-
 def jsbsim_only(scenario: Scenario, path: Path) -> dict[str, Any]:
     """(a) Steps per second of JSBSim with the pipeline's state reads, on the trimmed aircraft."""
-    prepared = prepare_run(with_simulation(scenario, motion_settle_s=0.0), path)
-    try:
+    with prepare_run(scenario.with_simulation(motion_settle_s=0.0), path) as prepared:
         flight = next(s for s in prepared.stages if s.name == "flight").flight
         fdm = flight._fdm  # the same trimmed instance the pipeline steps, stepped alone
         n = _frames(scenario) * _JSBSIM_FRAME_FACTOR
@@ -54,19 +48,14 @@ def jsbsim_only(scenario: Scenario, path: Path) -> dict[str, Any]:
             fdm.run()
             flight.motion()
         wall = time.perf_counter() - start
-    finally:
-        prepared.close()
     return {"frames": n, "wall_time_s": wall, "steps_per_s": n / wall}
 
 
 def full_pipeline(scenario: Scenario, path: Path) -> dict[str, Any]:
     """(b) Steps per second of the whole ``pil run`` loop, logging into memory."""
-    prepared = prepare_run(scenario, path)
-    try:
-        stream = io.BytesIO()
+    stream = io.BytesIO()
+    with prepare_run(scenario, path) as prepared:
         result = execute(prepared, stream)
-    finally:
-        prepared.close()
     return {
         "status": result.status.value,
         "frames": result.frames,
@@ -79,12 +68,9 @@ def full_pipeline(scenario: Scenario, path: Path) -> dict[str, Any]:
 
 def realtime(scenario: Scenario, path: Path, *, seconds: float) -> dict[str, Any]:
     """(c) Frame lateness and overruns of a paced run of ``seconds`` simulated (= wall) seconds."""
-    paced = with_simulation(scenario, duration_s=seconds)
-    prepared = prepare_run(paced, path, realtime=True)
-    try:
-        result = execute(prepared, io.BytesIO(), realtime=True)
-    finally:
-        prepared.close()
+    paced = scenario.with_simulation(duration_s=seconds)
+    with prepare_run(paced, path, realtime=True) as prepared:
+        result = execute(prepared, io.BytesIO())
     return {"seconds": seconds, "rate_hz": scenario.simulation.rate_hz, "status": result.status.value, **(result.pacing or {})}
 
 

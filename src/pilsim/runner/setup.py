@@ -62,15 +62,25 @@ class PreparedRun:
     ----------
     scenario : Scenario
     stages : list of Stage
+    realtime : bool
+        Whether the run is paced to the wall clock (set when the blocks were built, since a live
+        joystick exists only in paced runs).
     """
 
     scenario: Scenario
     stages: list[Stage]
+    realtime: bool = False
 
     def close(self) -> None:
         """Release every stage."""
         for stage in self.stages:
             stage.close()
+
+    def __enter__(self) -> "PreparedRun":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 def block_seed(seed: int, block: str) -> int:
@@ -128,7 +138,7 @@ def prepare_run(scenario: Scenario, scenario_path: Path, *, realtime: bool = Fal
         for stage in stages:
             stage.close()
         raise ConfigError(f"{scenario_path}: {exc.key}: {exc.problem}") from None
-    return PreparedRun(scenario=scenario, stages=stages)
+    return PreparedRun(scenario=scenario, stages=stages, realtime=realtime)
 
 
 def _recovery_band_deg(scenario: Scenario) -> float:
@@ -146,12 +156,13 @@ def package_versions() -> dict[str, str]:
     return versions
 
 
-def execute(prepared: PreparedRun, stream: IO[bytes], *, realtime: bool = False) -> RunResult:
+def execute(prepared: PreparedRun, stream: IO[bytes]) -> RunResult:
     """Run a prepared scenario, logging into ``stream`` (an MCAP file the caller opened).
 
     The log's metadata holds the fully resolved configuration, the package versions and the seed.
     """
     scenario = prepared.scenario
+    realtime = prepared.realtime
     topics = tuple(topic for stage in prepared.stages for topic in stage.topics)
     recorder = McapRecorder(stream, scenario.record, library=f"pilsim {__version__}", topics=topics)
     try:

@@ -40,6 +40,10 @@ class Scenario(ConfigModel):
     perception: PerceptionConfig = PerceptionConfig()
     record: RecordConfig = RecordConfig()
 
+    def with_simulation(self, **changes: object) -> "Scenario":
+        """The same scenario with ``[simulation]`` keys changed (e.g. ``duration_s``)."""
+        return self.model_copy(update={"simulation": self.simulation.model_copy(update=changes)})
+
     def resolved(self) -> dict:
         """Return the fully resolved configuration as JSON-compatible data."""
         return self.model_dump(mode="json")

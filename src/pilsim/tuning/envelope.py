@@ -167,18 +167,14 @@ def scenario_run(
     """
     from pilsim.runner import execute, prepare_run
 
-    update = {"cueing": cueing, "platform": platform}
+    run_scenario = scenario.model_copy(update={"cueing": cueing, "platform": platform})
     if duration_s is not None:
-        update["simulation"] = scenario.simulation.model_copy(update={"duration_s": duration_s})
-    run_scenario = scenario.model_copy(update=update)
-    prepared = prepare_run(run_scenario, scenario_path)
+        run_scenario = run_scenario.with_simulation(duration_s=duration_s)
     collector = _UsageCollector()
-    try:
+    with prepare_run(run_scenario, scenario_path) as prepared:
         plant = next(s.platform for s in prepared.stages if s.name == "platform")
         prepared.stages.append(collector)
         result = execute(prepared, io.BytesIO())
-    finally:
-        prepared.close()
     frames = len(collector.rows["pose"])
     if frames == 0:
         peak = {q: np.full(6, math.nan) for q in QUANTITIES}
