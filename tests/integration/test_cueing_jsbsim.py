@@ -7,6 +7,7 @@ import pytest
 
 from pilsim.cueing import cockpit_specific_force
 from pilsim.record.topics import AIRCRAFT_STATE, CUEING
+from pilsim.report import run_metrics
 from tests.conftest import run_scenario
 
 MANEUVER = """
@@ -58,8 +59,8 @@ def test_eq1_matches_jsbsim_eyepoint_force(maneuver_log):
     assert np.all(np.std(ref, axis=0) > [0.05, 0.05, 0.3])
     relative = _relative_rms(ours, ref)
     assert np.all(relative < 0.02), relative
-    # The run's own metric computes the same comparison.
-    assert result.stage_metrics["cueing"]["f_cockpit_vs_jsbsim_relative_rms_error"] == pytest.approx(relative, rel=1e-3)
+    # The metrics computed from the finished log make the same comparison.
+    assert run_metrics(log)["cockpit_force"]["relative_rms_error"] == pytest.approx(relative, rel=1e-9)
 
 
 def test_eq2_error_is_reported_and_larger(maneuver_log):

@@ -80,7 +80,11 @@ def metrics_schema() -> dict[str, Any]:
             "pilot": {"type": "object", "description": "Pilot kind (and live-link counters)"},
             "disturbance": {"type": "object", "description": "Peak disturbance moments, N m"},
             "flight": _obj("Flight block", {"task": task}),
-            "cueing": {"type": "object", "description": "Eq. 1/2 cockpit specific force against JSBSim's a-pilot"},
+            "cockpit_force": _obj("Cockpit specific force (paper Eq. 1 or 2) against JSBSim's a-pilot, one frame aligned", {
+                "model": {"enum": ["full", "simplified"]},
+                "rms_error_mps2": {"type": "array", "items": _NUMBER, "minItems": 3, "maxItems": 3},
+                "relative_rms_error": {"type": "array", "items": _NULLABLE_NUMBER, "minItems": 3, "maxItems": 3},
+            }),
             "frames_analysed": {"type": "integer", "description": "Frames the log-derived metrics use"},
             "cue_fidelity": cue_fidelity_schema(),
             "tilt": _obj("Tilt coordination", {"roll": tilt_axis, "pitch": tilt_axis}),

@@ -68,10 +68,30 @@ def run_metrics(log: RunLog) -> dict[str, Any]:
     )
     return {
         "frames_analysed": int(n),
+        "cockpit_force": _cockpit_force_metrics(log, scenario, n),
         "cue_fidelity": cue,
         "tilt": _tilt_metrics(log, scenario, time_s, n),
         "envelope": _envelope_metrics(log, scenario, n),
         "safety_interventions": _interventions(log, n),
+    }
+
+
+def _cockpit_force_metrics(log: RunLog, scenario: Scenario, n: int) -> dict[str, Any]:
+    """Cockpit specific force of paper Eq. 1 (or 2) against JSBSim's ``accelerations/a-pilot-*``.
+
+    JSBSim computes ``a-pilot`` in FGAuxiliary, which runs before FGAccelerations in its model
+    order, so its value of frame k+1 belongs to the accelerations of frame k: the comparison
+    pairs them that way. The relative error is the RMS error over the RMS of the signal's
+    variation (its mean, about -1 g on z, is no signal).
+    """
+    ours = log.series(CUEING.name, "f_cockpit_body_mps2")[: n - 1]
+    ref = log.series(CUEING.name, "f_pilot_ref_body_mps2")[1:n]
+    rms_error = np.sqrt(np.mean((ours - ref) ** 2, axis=0))
+    spread = np.std(ref, axis=0)
+    return {
+        "model": scenario.cueing.cockpit_force_model,
+        "rms_error_mps2": rms_error.tolist(),
+        "relative_rms_error": [float(e / s) if s > 1e-9 else None for e, s in zip(rms_error, spread)],
     }
 
 
