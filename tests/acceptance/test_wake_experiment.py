@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from pilsim.record.topics import AIRCRAFT_STATE, WAKE
+from pilsim.report import run_metrics
 from tests.conftest import EXPERIMENTS, run_scenario
 
 EXPERIMENT = EXPERIMENTS / "wake-encounter.toml"
@@ -44,8 +45,8 @@ def test_unflown_aircraft_rolls_with_the_vortex_it_meets(runs):
 
 
 def test_synthetic_pilot_keeps_peak_bank_lower(runs):
-    unflown = runs["scripted"][1].stage_metrics["flight"]["task"]
-    flown = runs["synthetic"][1].stage_metrics["flight"]["task"]
+    unflown = run_metrics(runs["scripted"][0])["task"]
+    flown = run_metrics(runs["synthetic"][0])["task"]
     print(f"peak bank: unflown {unflown['peak_bank_deg']:.1f} deg, synthetic pilot {flown['peak_bank_deg']:.1f} deg")
     assert flown["peak_bank_deg"] < 0.6 * unflown["peak_bank_deg"]
     assert flown["time_to_recover_s"] < 15.0

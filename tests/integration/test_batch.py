@@ -76,7 +76,7 @@ def test_table_has_one_row_per_run_and_failures_are_recorded(local_batch):
     first = rows[0]
     assert first["initial.calibrated_airspeed_kt"] == "250.0" and first["seed"] == "1"
     assert first["frames"] == "240"
-    for column in ("flight.task.peak_bank_deg", "envelope.max_usage", "cue_fidelity.overall.false_cue_duration_s"):
+    for column in ("task.peak_bank_deg", "envelope.max_usage", "cue_fidelity.overall.false_cue_duration_s"):
         assert float(first[column]) >= 0.0
     # Wall-clock figures live in timings.csv only.
     assert not any(c in rows[0] for c in ("wall_time_s", "realtime_factor"))

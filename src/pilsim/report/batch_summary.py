@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 MAIN_METRICS = (
-    "flight.task.peak_bank_deg",
+    "task.peak_bank_deg",
     "envelope.max_usage",
     "cue_fidelity.overall.false_cue_duration_s",
     "cue_fidelity.overall.specific_force_rms_error_mps2",

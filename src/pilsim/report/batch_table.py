@@ -36,7 +36,7 @@ TIMING_COLUMNS = ("wall_time_s", "realtime_factor", "batch.elapsed_s", "batch.wo
 KEY_METRICS = (
     "frames",
     "sim_time_s",
-    "flight.task.*",
+    "task.*",
     "disturbance.*",
     "envelope.max_usage",
     "envelope.within_recommendation",

@@ -79,7 +79,8 @@ def metrics_schema() -> dict[str, Any]:
                          "properties": {k: _NUMBER for k in ("frames", "overruns", "lateness_p50_ms", "lateness_p99_ms", "lateness_max_ms")}},
             "pilot": {"type": "object", "description": "Pilot kind (and live-link counters)"},
             "disturbance": {"type": "object", "description": "Peak disturbance moments, N m"},
-            "flight": _obj("Flight block", {"task": task}),
+            "flight": {"type": "object", "description": "Flight block (no figures of its own yet)"},
+            "task": {"anyOf": [task, {"type": "null"}]},
             "cockpit_force": _obj("Cockpit specific force (paper Eq. 1 or 2) against JSBSim's a-pilot, one frame aligned", {
                 "model": {"enum": ["full", "simplified"]},
                 "rms_error_mps2": {"type": "array", "items": _NUMBER, "minItems": 3, "maxItems": 3},

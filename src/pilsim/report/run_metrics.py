@@ -14,9 +14,10 @@ from typing import Any
 import numpy as np
 
 from pilsim.perception import cue_fidelity_metrics, detect_exceedances
+from pilsim.pilot.task_metrics import bank_task_metrics
 from pilsim.platform import RECOMMENDED_MAX_USAGE, Intervention, usage_summary
 from pilsim.record import LogError, RunLog, read_log
-from pilsim.record.topics import CUEING, PERCEPTION, PLATFORM
+from pilsim.record.topics import AIRCRAFT_STATE, CONTROLS, CUEING, PERCEPTION, PLATFORM
 from pilsim.scenario.model import Scenario
 
 _DOF = ("surge", "sway", "heave", "roll", "pitch", "yaw")
@@ -50,7 +51,8 @@ def run_metrics(log: RunLog) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``cue_fidelity`` (see :func:`pilsim.perception.cue_fidelity_schema`), ``tilt``,
+        ``task`` (bank-hold figures), ``cockpit_force`` (Eq. 1 against JSBSim), ``cue_fidelity``
+        (see :func:`pilsim.perception.cue_fidelity_schema`), ``tilt``,
         ``envelope`` and ``safety_interventions``; JSON-serialisable.
     """
     require_topics(log, (PERCEPTION.name, CUEING.name, PLATFORM.name))
@@ -68,12 +70,28 @@ def run_metrics(log: RunLog) -> dict[str, Any]:
     )
     return {
         "frames_analysed": int(n),
+        "task": _task_metrics(log, scenario, n),
         "cockpit_force": _cockpit_force_metrics(log, scenario, n),
         "cue_fidelity": cue,
         "tilt": _tilt_metrics(log, scenario, time_s, n),
         "envelope": _envelope_metrics(log, scenario, n),
         "safety_interventions": _interventions(log, n),
     }
+
+
+def _task_metrics(log: RunLog, scenario: Scenario, n: int) -> dict[str, Any] | None:
+    """Bank-hold task figures (pilsim.pilot.task_metrics); None for a log without aircraft state."""
+    if not (log.messages.get(AIRCRAFT_STATE.name) and log.messages.get(CONTROLS.name)):
+        return None
+    n = min(n, len(log.messages[AIRCRAFT_STATE.name]), len(log.messages[CONTROLS.name]))
+    band_deg = getattr(scenario.pilot, "recovery_bank_deg", 5.0)
+    return bank_task_metrics(
+        log.series(AIRCRAFT_STATE.name, "time_s")[:n],
+        log.series(AIRCRAFT_STATE.name, "attitude_rad")[:n, 0],
+        log.series(AIRCRAFT_STATE.name, "omega_body_radps")[:n, 0],
+        log.series(CONTROLS.name, "input.aileron")[:n],
+        recovery_band_rad=math.radians(band_deg),
+    )
 
 
 def _cockpit_force_metrics(log: RunLog, scenario: Scenario, n: int) -> dict[str, Any]:

@@ -124,7 +124,7 @@ def prepare_run(scenario: Scenario, scenario_path: Path, *, realtime: bool = Fal
             dt_s=scenario.simulation.dt_s,
             seed=scenario.simulation.seed,
         )
-        flight_stage = FlightStage(flight, scenario.envelope, recovery_band_deg=_recovery_band_deg(scenario))
+        flight_stage = FlightStage(flight, scenario.envelope)
         stages.append(flight_stage)
         stages.insert(0, DisturbanceStage(scenario.disturbance, flight))
         stages.insert(0, PilotStage(make_pilot(scenario, scenario_path, flight, realtime=realtime)))
@@ -140,9 +140,6 @@ def prepare_run(scenario: Scenario, scenario_path: Path, *, realtime: bool = Fal
         raise ConfigError(f"{scenario_path}: {exc.key}: {exc.problem}") from None
     return PreparedRun(scenario=scenario, stages=stages, realtime=realtime)
 
-
-def _recovery_band_deg(scenario: Scenario) -> float:
-    return getattr(scenario.pilot, "recovery_bank_deg", 5.0)
 
 
 def package_versions() -> dict[str, str]:

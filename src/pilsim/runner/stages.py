@@ -10,7 +10,7 @@ import numpy as np
 
 from pilsim.errors import SimulationDiverged
 from pilsim.flight import JSBSimFlight
-from pilsim.pilot import LiveMavlinkPilot, bank_task_metrics
+from pilsim.pilot import LiveMavlinkPilot
 from pilsim.record import topics
 from pilsim.runner.frame import Frame
 from pilsim.scenario.flight import EnvelopeConfig
@@ -63,10 +63,8 @@ class FlightStage:
     name = "flight"
     topics = (topics.AIRCRAFT_STATE, topics.CONTROLS)
 
-    def __init__(self, flight: JSBSimFlight, envelope: EnvelopeConfig, *, recovery_band_deg: float = 5.0) -> None:
+    def __init__(self, flight: JSBSimFlight, envelope: EnvelopeConfig) -> None:
         self.flight = flight
-        self._recovery_band_rad = math.radians(recovery_band_deg)
-        self._history: list[tuple[float, float, float, float]] = []
         self._min_agl_m = envelope.min_altitude_agl_ft * FT_TO_M
         self._cas_range_mps = (
             envelope.min_calibrated_airspeed_kt * KT_TO_MPS,
@@ -81,9 +79,6 @@ class FlightStage:
         motion = self.flight.step(frame.controls, frame.loads)
         frame.motion = motion
         self._check(motion)
-        self._history.append(
-            (motion.time_s, float(motion.attitude_rad[0]), float(motion.omega_body_radps[0]), frame.controls.aileron)
-        )
 
     def _check(self, motion: Any) -> None:
         state = np.concatenate(
@@ -108,10 +103,7 @@ class FlightStage:
         yield topics.CONTROLS.name, topics.controls_message(frame.controls, self.flight.control_positions())
 
     def metrics(self) -> dict[str, Any]:
-        if not self._history:
-            return {}
-        time_s, bank, rate, aileron = np.array(self._history).T
-        return {"task": bank_task_metrics(time_s, bank, rate, aileron, recovery_band_rad=self._recovery_band_rad)}
+        return {}  # the task figures come from the finished log (run_metrics)
 
     def close(self) -> None:
         self.flight.close()
