@@ -48,3 +48,7 @@ class SimulationDiverged(RuntimeError):
         super().__init__(f"{reason}: {detail}")
         self.reason = reason
         self.detail = detail
+
+
+class LogError(ValueError):
+    """The file is not a readable pilsim log (bad input, exit code 2)."""

@@ -9,26 +9,66 @@ start in a fraction of a second; each command imports what it needs when it runs
 
 from __future__ import annotations
 
+import gc
+import os
+import sys
+
 import click
 
 from pilsim._version import __version__
 
 from pilsim.cli.batch import batch
 from pilsim.cli.bench import bench
+from pilsim.cli.common import collect_garbage
 from pilsim.cli.identify import identify
 from pilsim.cli.report import report
 from pilsim.cli.run import compile_command, run, validate
 from pilsim.cli.tune import omct, tune
 
-__all__ = ["main"]
+__all__ = ["entry", "main"]
+
+# Commands that allocate little after their set-up: they keep the collector off (see entry()).
+_SHORT_LIVED = frozenset({"run", "validate", "compile"})
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, "--version", prog_name="pil")
-def main() -> None:
+@click.pass_context
+def main(ctx: click.Context) -> None:
     """pilsim: fly JSBSim through a scenario, cue its motion on a hexapod model, judge the cues."""
+    if ctx.invoked_subcommand not in _SHORT_LIVED:
+        collect_garbage()
 
 
 for _command in (validate, run, report, identify, tune, omct, batch, bench, compile_command):
     main.add_command(_command)
 
+
+
+def entry() -> None:
+    """The ``pil`` console script: :func:`main` in a process tuned for a short life.
+
+    * BLAS runs on one thread: pilsim's vectors gain nothing from more, and an idle OpenBLAS
+      pool spins on the core the log writer and the motion chain need (set before numpy loads;
+      an explicit setting in the environment wins).
+    * The cyclic garbage collector is off while the command imports and sets up: it would
+      traverse the import graph again and again; reference counting frees everything else.
+      Every command but ``run``, ``validate`` and ``compile`` turns it back on
+      (:func:`pilsim.cli.common.collect_garbage`): they loop in Python for long.
+    * The process ends with ``os._exit`` once the streams are flushed: the log and every output
+      file are closed by then, and tearing the interpreter down only costs time.
+    """
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    gc.disable()
+    try:
+        main()
+        code = 0
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+        if not isinstance(exc.code, int | None):
+            print(exc.code, file=sys.stderr)
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    finally:
+        os._exit(code)

@@ -1,7 +1,5 @@
 """``python -m pilsim.cli``: the same as ``pil``."""
 
-import sys
+from pilsim.cli import entry
 
-from pilsim.cli import main
-
-sys.exit(main())
+entry()

@@ -8,6 +8,7 @@ Command modules import only click and this module at import time, so ``pil --hel
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 from datetime import datetime
@@ -25,6 +26,7 @@ __all__ = [
     "EXIT_OK",
     "atomic_write_text",
     "bad_input",
+    "collect_garbage",
     "default_out_dir",
     "prepare_out_dir",
     "write_json",
@@ -38,6 +40,18 @@ def bad_input(message: str) -> click.exceptions.Exit:
     """Print the one-line error and return the exit (``raise bad_input(...) from None``)."""
     click.echo(f"pil: error: {message}", err=True)
     return click.exceptions.Exit(EXIT_BAD_INPUT)
+
+
+def collect_garbage() -> None:
+    """Turn the cyclic garbage collector back on for a command that loops in Python for long.
+
+    :func:`pilsim.cli.entry` starts with it off; what is alive now (modules, configuration,
+    built blocks) lives until the end, so it is frozen out of the collector's passes. A no-op
+    when the collector is on (``main`` called in-process, as the tests do).
+    """
+    if not gc.isenabled():
+        gc.freeze()
+        gc.enable()
 
 
 def default_out_dir(prefix: str) -> Path:

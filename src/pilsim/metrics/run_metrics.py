@@ -13,7 +13,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -21,11 +21,13 @@ from pilsim.cueing.records import CueingOutput
 from pilsim.perception import PerceivedCues, cue_fidelity_metrics, detect_exceedances
 from pilsim.pilot.task_metrics import bank_task_metrics
 from pilsim.platform import RECOMMENDED_MAX_USAGE, Intervention, PlatformState, usage_summary
-from pilsim.record import LogError, RunLog, read_log
-from pilsim.record.reader import read_trace
+from pilsim.errors import LogError
 from pilsim.scenario.load import validate_model
 from pilsim.scenario.model import Scenario
 from pilsim.signals import AircraftMotion, PilotControls
+
+if TYPE_CHECKING:
+    from pilsim.record.reader import RunLog
 
 _DOF = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 _LEGS = tuple(f"leg{i + 1}" for i in range(6))
@@ -48,6 +50,7 @@ class RunRecords:
     @classmethod
     def from_log(cls, log: RunLog) -> RunRecords:
         """The records of a log (the typed reader)."""
+        from pilsim.record.reader import read_trace
 
         def trace(record: type):
             if log.count(record.TOPIC) == 0:
@@ -93,7 +96,7 @@ def run_metrics(source: RunLog | RunRecords) -> dict[str, Any]:
         (see :func:`pilsim.perception.cue_fidelity_schema`), ``tilt``,
         ``envelope`` and ``safety_interventions``; JSON-serialisable.
     """
-    if isinstance(source, RunLog):
+    if not isinstance(source, RunRecords):
         require_topics(source, (PerceivedCues.TOPIC, CueingOutput.TOPIC, PlatformState.TOPIC))
         source = RunRecords.from_log(source)
     scenario = source.scenario
@@ -231,6 +234,8 @@ def column_metrics(columns, scenario: Scenario) -> dict[str, Any]:
 
 def log_metrics(path: Path) -> dict[str, Any]:
     """:func:`run_metrics` of the log at ``path``, or ``{"log_metrics_error": ...}`` if it cannot."""
+    from pilsim.record.reader import read_log
+
     try:
         return run_metrics(read_log(path))
     except (LogError, ValueError) as exc:

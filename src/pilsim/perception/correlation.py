@@ -46,6 +46,23 @@ def _overlap(a: np.ndarray, s: np.ndarray, lag: int) -> tuple[np.ndarray, np.nda
     return a[-lag:], s[: n + lag]
 
 
+def _fast_length(n: int) -> int:
+    """The smallest 2^a 3^b 5^c >= n: FFT sizes pocketfft does fast, at most ~1.1 n instead of
+    the up to 2 n of the next power of two."""
+    best = 1 << max(n - 1, 0).bit_length()
+    five = 1
+    while five < best:
+        three = five
+        while three < best:
+            size = three
+            while size < n:
+                size *= 2
+            best = min(best, size)
+            three *= 3
+        five *= 5
+    return best
+
+
 def _lagged_pearson(a: np.ndarray, s: np.ndarray, max_lag: int) -> np.ndarray:
     """Pearson coefficient of (a[t], s[t + L]) over the overlap, for L = -max_lag..max_lag."""
     n = a.size
@@ -55,7 +72,7 @@ def _lagged_pearson(a: np.ndarray, s: np.ndarray, max_lag: int) -> np.ndarray:
     lags = np.arange(-max_lag, max_lag + 1)
     # sum a[t] s[t + L] for |L| <= max_lag as a circular correlation by FFT, zero-padded far
     # enough (n + max_lag) that no wrapped-around term reaches those lags.
-    nfft = 1 << int(n + max_lag).bit_length()
+    nfft = _fast_length(n + max_lag)
     circular = np.fft.irfft(np.fft.rfft(s, nfft) * np.conj(np.fft.rfft(a, nfft)), nfft)
     sxy = circular[lags % nfft]
     ca = np.concatenate(([0.0], np.cumsum(a)))

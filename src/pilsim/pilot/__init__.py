@@ -1,17 +1,15 @@
 """Pilots: scripted inputs, the synthetic compensatory pilot, joystick-log replay, live MAVLink."""
 
-from pilsim.pilot.live import LiveMavlinkPilot
-from pilsim.pilot.replay import JoystickTrace, ReplayPilot, read_joystick_log
-from pilsim.pilot.scripted import ScriptedPilot
-from pilsim.pilot.synthetic import SyntheticPilot
-from pilsim.pilot.task_metrics import bank_task_metrics
+from pilsim._lazy import lazy_exports
 
-__all__ = [
-    "JoystickTrace",
-    "LiveMavlinkPilot",
-    "ReplayPilot",
-    "ScriptedPilot",
-    "SyntheticPilot",
-    "bank_task_metrics",
-    "read_joystick_log",
-]
+_EXPORTS = {
+    "JoystickTrace": "pilsim.pilot.replay",
+    "LiveMavlinkPilot": "pilsim.pilot.live",
+    "ReplayPilot": "pilsim.pilot.replay",
+    "ScriptedPilot": "pilsim.pilot.scripted",
+    "SyntheticPilot": "pilsim.pilot.synthetic",
+    "bank_task_metrics": "pilsim.pilot.task_metrics",
+    "read_joystick_log": "pilsim.pilot.replay",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -9,8 +9,6 @@ import socket
 import time
 from collections.abc import Callable
 
-from pymavlink.dialects.v20 import common as mavlink
-
 from pilsim.fields import quantity
 from pilsim.errors import SetupError
 from pilsim.pilot.mapping import INVALID_AXIS, MAVLINK_TYPE, map_axis
@@ -111,6 +109,9 @@ class LiveMavlinkPilot:
         return Controls(**{c.value: v for c, v in self._values.items()})
 
     def _parse(self, datagram: bytes) -> list:
+        # pymavlink's dialect module takes ~50 ms to import: only a live run pays for it.
+        from pymavlink.dialects.v20 import common as mavlink
+
         parser = mavlink.MAVLink(None)
         parser.robust_parsing = True
         try:

@@ -1,6 +1,12 @@
 """MCAP logging: frame records as CDR messages (:mod:`.cdr`, :mod:`.frames_writer`) and the reader."""
 
-from pilsim.record.frames_writer import FramesWriter
-from pilsim.record.reader import LogError, RunLog, read_log
+from pilsim._lazy import lazy_exports
 
-__all__ = ["FramesWriter", "LogError", "RunLog", "read_log"]
+_EXPORTS = {
+    "FramesWriter": "pilsim.record.frames_writer",
+    "LogError": "pilsim.errors",
+    "RunLog": "pilsim.record.reader",
+    "read_log": "pilsim.record.reader",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

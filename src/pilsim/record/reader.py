@@ -15,11 +15,8 @@ import numpy as np
 from mcap.records import Channel, Header, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
+from pilsim.errors import LogError
 from pilsim.record.frames_writer import PROFILE
-
-
-class LogError(ValueError):
-    """The file is not a readable pilsim log (bad input, exit code 2)."""
 
 
 @dataclass

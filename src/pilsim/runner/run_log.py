@@ -21,7 +21,7 @@ import signal
 import sys
 import threading
 import traceback
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import IO, Any
 
 from pilsim.record.frames_writer import FramesWriter
@@ -64,14 +64,15 @@ class ForkedLog:
     config : RecordConfig
     records : sequence of type
     start_time_ns : int
-    metadata : dict
-        Metadata records written after the header: name -> dict of str.
+    metadata : callable
+        Returns the metadata records written after the header (name -> dict of str); called
+        where the writer opens, so a forked log gathers them in the child.
     columns : Columns
         The run's columns, in shared memory.
     """
 
     def __init__(self, stream: IO[bytes], config: RecordConfig, records: Sequence[type], start_time_ns: int,
-                 metadata: dict[str, dict[str, str]], columns: Columns) -> None:
+                 metadata: Callable[[], dict[str, dict[str, str]]], columns: Columns) -> None:
         stream.flush()
         read_cmd, write_cmd = os.pipe()
         read_ack, write_ack = os.pipe()
@@ -130,13 +131,13 @@ class ForkedLog:
 
 
 def _serve(fd: int, commands: int, acks: int, config: RecordConfig, records: Sequence[type], start_time_ns: int,
-           metadata: dict[str, dict[str, str]], columns: Columns) -> int:
+           metadata: Callable[[], dict[str, dict[str, str]]], columns: Columns) -> int:
     """The child's loop: one command per line; on end of input (the parent died) finish too."""
     ack = os.fdopen(acks, "wb", buffering=0)
     with os.fdopen(fd, "wb") as stream, os.fdopen(commands, "rb") as lines:
         try:
             writer = FramesWriter(stream, config, records=records, start_time_ns=start_time_ns)
-            for name, data in metadata.items():
+            for name, data in metadata().items():
                 writer.add_metadata(name, data)
             for line in lines:
                 kind, *numbers = line.split()
@@ -171,11 +172,13 @@ def can_fork(stream: Any) -> bool:
 
 
 def open_log(stream: IO[bytes], config: RecordConfig, records: Sequence[type], start_time_ns: int,
-             metadata: dict[str, dict[str, str]], columns: Columns, *, forked: bool) -> InlineLog | ForkedLog:
-    """The run's log: forked when asked for and :func:`can_fork`, else inline."""
+             metadata: Callable[[], dict[str, dict[str, str]]], columns: Columns, *,
+             forked: bool) -> InlineLog | ForkedLog:
+    """The run's log: forked when asked for and :func:`can_fork`, else inline (``metadata``
+    as for :class:`ForkedLog`)."""
     if forked and can_fork(stream):
         return ForkedLog(stream, config, records, start_time_ns, metadata, columns)
     writer = FramesWriter(stream, config, records=records, start_time_ns=start_time_ns)
-    for name, data in metadata.items():
+    for name, data in metadata().items():
         writer.add_metadata(name, data)
     return InlineLog(writer, columns, records)

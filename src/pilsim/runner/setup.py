@@ -52,16 +52,19 @@ def execute(pipe: Pipeline, stream: IO[bytes], *, native: bool = True, forked: b
     """
     scenario = pipe.scenario
     record = scenario.record
-    metadata = {
-        "pilsim.run": {
-            "config": json.dumps(scenario.resolved(), sort_keys=True),
-            "versions": json.dumps(package_versions(), sort_keys=True),
-            "seed": str(scenario.simulation.seed),
-            "platform_joints": json.dumps(scenario.platform.joint_coordinates_json()),
-            "start_time_ns": str(record.start_time_ns),
-            "library": f"pilsim {__version__}",
-        },
-    }
+
+    def metadata() -> dict[str, dict[str, str]]:
+        # Called where the writer opens: a forked log gathers all this in its child, beside the loop.
+        return {
+            "pilsim.run": {
+                "config": json.dumps(scenario.resolved(), sort_keys=True),
+                "versions": json.dumps(package_versions(), sort_keys=True),
+                "seed": str(scenario.simulation.seed),
+                "platform_joints": json.dumps(scenario.platform.joint_coordinates_json()),
+                "start_time_ns": str(record.start_time_ns),
+                "library": f"pilsim {__version__}",
+            },
+        }
 
     def log_over(columns):
         return open_log(stream, record, pipe.records, record.start_time_ns, metadata, columns, forked=forked)
