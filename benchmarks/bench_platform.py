@@ -31,7 +31,8 @@ import time
 import numba
 import numpy as np
 
-from pilsim.platform import HexapodPlatform, borrowed_state, step_kernel
+from pilsim.borrowing import borrowed
+from pilsim.platform import HexapodPlatform, step_kernel
 from pilsim.platform.kernel_layout import OUTPUT_WIDTH
 from pilsim.scenario.platform import PlatformConfig
 from pilsim.signals import PlatformCommand
@@ -41,7 +42,7 @@ DT = 1.0 / 120.0
 
 @numba.njit
 def _njit_loop(p, s, pose, vel, acc, row):  # noqa: ANN001, ANN202 - numba types
-    state = borrowed_state(s)  # as a fused pipeline kernel would, once before its loop
+    state = borrowed(s)  # as a fused pipeline kernel would, once before its loop
     for k in range(pose.shape[0]):
         step_kernel(p, state, pose[k], vel[k], acc[k], row)
 

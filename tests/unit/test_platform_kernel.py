@@ -8,7 +8,7 @@ import numba
 import numpy as np
 
 from pilsim.platform import OUTPUT_LAYOUT, HexapodPlatform, PlatformState, step_kernel
-from pilsim.platform.kernel import borrowed_state
+from pilsim.borrowing import borrowed
 from pilsim.platform.kernel_layout import OUTPUT_WIDTH, reset_kernel_state
 from pilsim.platform.sensors import NOISE_BLOCK, NOISE_EXHAUSTED
 from pilsim.scenario.platform import PlatformConfig
@@ -20,7 +20,7 @@ DT = 1.0 / 120.0
 @numba.njit
 def _fused_loop(p, s, pose, vel, acc, out):  # noqa: ANN001, ANN202 - numba types
     """What a fused pipeline kernel does: borrow the state once, one frame per row."""
-    state = borrowed_state(s)
+    state = borrowed(s)
     for k in range(pose.shape[0]):
         if step_kernel(p, state, pose[k], vel[k], acc[k], out[k]) != 0:
             return k

@@ -26,7 +26,6 @@ _EXPORTS = {
     "HexapodGeometry": "pilsim.platform.geometry",
     "joints_from_parameters": "pilsim.platform.geometry",
     "GovernorParams": "pilsim.platform.governor",
-    "borrowed_state": "pilsim.platform.kernel",
     "run_kernel": "pilsim.platform.kernel",
     "step_kernel": "pilsim.platform.kernel",
     "OUTPUT_LAYOUT": "pilsim.platform.kernel_layout",

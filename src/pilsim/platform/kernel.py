@@ -22,9 +22,8 @@ Entry points
 ``run_kernel(p, s, pose_cmd, velocity_cmd, acceleration_cmd, out) -> int``
     ``step_kernel`` over the rows of (N, 6) inputs into ``out`` (N, OUTPUT_WIDTH); returns the
     number of frames done (fewer than N only when the noise buffer ran out).
-``borrowed_state(s) -> KernelState``
-    ``s`` with arrays that skip numba's reference counting; a compiled loop calling
-    ``step_kernel`` each frame borrows its state once, before the loop.
+A compiled loop calling ``step_kernel`` each frame can borrow its state once, before the loop
+(:func:`pilsim.borrowing.borrowed`): the kernel then counts no references.
 
 Layouts, the state and the parameter tuple are in :mod:`pilsim.platform.kernel_layout`.
 Numba's cache is invalidated by changes of the file of the cached function only: after
@@ -36,7 +35,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pilsim.jit import intrinsic, njit
+
+from pilsim.borrowing import borrowed
+from pilsim.jit import njit
 
 from pilsim.platform.dynamics import servo_actuator_into, servo_dof_into
 from pilsim.platform.frame_kinematics import leg_terms_into, matvec_plus_into, stroke_usage_into
@@ -134,54 +135,15 @@ def _sanitise_and_delay(delay_frames: int, core: np.ndarray, line: np.ndarray,
     return line[ring]
 
 
-@intrinsic
-def _borrowed(typingctx, array):  # noqa: ANN001, ANN202 - numba intrinsic
-    """The same array without its reference-counted owner (meminfo), for use inside one call.
-
-    Numba reference-counts every array view it creates or passes on, with an atomic operation
-    each; on the frame's many small vectors that counting took most of the frame's time. A view
-    without owner skips it. Safe because nothing made from it outlives the kernel call, whose
-    caller keeps the arrays alive.
-    """
-    from numba.core import cgutils, types
-
-    if not isinstance(array, types.Array):
-        return None
-
-    def codegen(context, builder, signature, args):  # noqa: ANN001, ANN202
-        src = context.make_array(array)(context, builder, value=args[0])
-        dst = context.make_array(array)(context, builder)
-        for name in ("nitems", "itemsize", "data", "shape", "strides"):
-            setattr(dst, name, getattr(src, name))
-        dst.meminfo = cgutils.get_null_value(dst.meminfo.type)
-        dst.parent = cgutils.get_null_value(dst.parent.type)
-        return dst._getvalue()
-
-    return array(array), codegen
-
-
 @njit(cache=True, error_model="numpy")
 def step_kernel(p: KernelParams, s: KernelState, pose_cmd: np.ndarray, velocity_cmd: np.ndarray,
                 acceleration_cmd: np.ndarray, out: np.ndarray) -> int:
     """One platform frame into ``out`` (module docstring); 0 or ``NOISE_EXHAUSTED``."""
     code = 0 if seat_noise_ready(p.seat_noise_mps2, s.seat_core) else NOISE_EXHAUSTED
     if code == 0:
-        _frame(p, borrowed_state(s), _borrowed(pose_cmd), _borrowed(velocity_cmd),
-               _borrowed(acceleration_cmd), _borrowed(out))
+        _frame(p, borrowed(s), borrowed(pose_cmd), borrowed(velocity_cmd), borrowed(acceleration_cmd),
+               borrowed(out))
     return code
-
-
-@njit(cache=True, error_model="numpy")
-def borrowed_state(s: KernelState) -> KernelState:
-    """``s`` with arrays that skip numba's reference counting, for use inside compiled code only.
-
-    A compiled loop that calls :func:`step_kernel` every frame can borrow its state once before
-    the loop (the kernel does it anyway on each call, which then costs a few atomic operations).
-    Never return the result to Python: its arrays do not own their memory.
-    """
-    return KernelState(
-        _borrowed(s.core), _borrowed(s.command_line), _borrowed(s.seat_core),
-        _borrowed(s.seat_line), _borrowed(s.noise), _borrowed(s.work), _borrowed(s.matrices))
 
 
 @njit(cache=True, error_model="numpy")
@@ -261,9 +223,8 @@ def run_kernel(p: KernelParams, s: KernelState, pose_cmd: np.ndarray, velocity_c
     Returns the number of frames done: N, or fewer if the noise buffer ran out (refill it and
     continue from that row).
     """
-    state = borrowed_state(s)
-    pose, vel, acc, rows = (_borrowed(pose_cmd), _borrowed(velocity_cmd),
-                            _borrowed(acceleration_cmd), _borrowed(out))
+    state = borrowed(s)
+    pose, vel, acc, rows = borrowed(pose_cmd), borrowed(velocity_cmd), borrowed(acceleration_cmd), borrowed(out)
     done = 0
     for k in range(pose.shape[0]):
         if step_kernel(p, state, pose[k], vel[k], acc[k], rows[k]) != 0:

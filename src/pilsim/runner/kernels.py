@@ -24,6 +24,7 @@ from enum import IntEnum
 
 import numpy as np
 
+from pilsim.borrowing import borrowed
 from pilsim.cueing import kernel as cueing_kernel
 from pilsim.cueing.layout import FLAG_OMEGA_DOT
 from pilsim.disturbance import gust_kernel, wake_kernel
@@ -146,6 +147,11 @@ def motion_step(cue_p, cue_s, plat_p, plat_s, perc_p, perc_s, pending, started, 
 def motion_rows(cue_p, cue_s, plat_p, plat_s, perc_p, perc_s, pending, started, direct, aircraft, n, cue_rows,
                 plat_rows, perc_rows):  # pragma: no cover - compiled
     """:func:`motion_step` over the first ``n`` aircraft rows; returns (frames done, code)."""
+    # Borrowed once for the block (pilsim.borrowing): the per-frame calls then count no references.
+    cue_p, cue_s, plat_p, plat_s = borrowed(cue_p), borrowed(cue_s), borrowed(plat_p), borrowed(plat_s)
+    perc_p, perc_s, pending, started = borrowed(perc_p), borrowed(perc_s), borrowed(pending), borrowed(started)
+    direct, aircraft = borrowed(direct), borrowed(aircraft)
+    cue_rows, plat_rows, perc_rows = borrowed(cue_rows), borrowed(plat_rows), borrowed(perc_rows)
     for j in range(n):
         code = motion_step(cue_p, cue_s, plat_p, plat_s, perc_p, perc_s, pending, started, direct, aircraft[j],
                            cue_rows[j], plat_rows[j], perc_rows[j])
@@ -271,7 +277,16 @@ def run_block(functions, executive, reads, writes, ctl, conv, raw, table, k0, j0
     frame started (refill, then go on), any other code with the frame's aircraft row written.
     """
     run_fn, get_fn, set_fn = functions[0], functions[1], functions[2]
+    # Borrowed once for the block (pilsim.borrowing): the per-frame calls then count no references.
+    motion = borrowed(motion)
     (cue_p, cue_s, plat_p, plat_s, perc_p, perc_s, pending, started, direct) = motion
+    reads, writes, ctl, conv, raw, table = (borrowed(reads), borrowed(writes), borrowed(ctl), borrowed(conv),
+                                            borrowed(raw), borrowed(table))
+    aircraft_rows, control_rows, wake_rows, gust_rows = (borrowed(aircraft_rows), borrowed(control_rows),
+                                                         borrowed(wake_rows), borrowed(gust_rows))
+    pilot_p, pilot_s, pilot_c, pilot_noise = borrowed(pilot_p), borrowed(pilot_s), borrowed(pilot_c), borrowed(pilot_noise)
+    wake_p, wake_s, gust_p, gust_s = borrowed(wake_p), borrowed(wake_s), borrowed(gust_p), borrowed(gust_s)
+    jsb, cue_rows, plat_rows, perc_rows = borrowed(jsb), borrowed(cue_rows), borrowed(plat_rows), borrowed(perc_rows)
     in_loop = ctl[LOOP.MOTION_IN_LOOP] != 0.0
     for i in range(n):
         if in_loop and not platform_kernel.seat_noise_ready(plat_p.seat_noise_mps2, plat_s.seat_core):
