@@ -19,7 +19,7 @@ from pilsim.jit import intrinsic
 __all__ = ["borrowed"]
 
 
-def _has_arrays(ty) -> bool:  # noqa: ANN001 - a numba type
+def _has_arrays(ty) -> bool:
     from numba.core import types
 
     if isinstance(ty, types.Array):
@@ -29,7 +29,7 @@ def _has_arrays(ty) -> bool:  # noqa: ANN001 - a numba type
     return False
 
 
-def _without_owner(context, builder, ty, value):  # noqa: ANN001, ANN202 - numba lowering objects
+def _without_owner(context, builder, ty, value):
     from numba.core import cgutils, types
 
     if isinstance(ty, types.Array):
@@ -49,12 +49,12 @@ def _without_owner(context, builder, ty, value):  # noqa: ANN001, ANN202 - numba
 
 
 @intrinsic
-def borrowed(typingctx, value):  # noqa: ANN001, ANN202 - numba intrinsic
+def borrowed(typingctx, value):
     """``value`` (an array, or a tuple holding arrays at any depth) with no reference-counted owner.
 
     See the module docstring for when it is safe. A value without arrays comes back unchanged.
     """
-    def codegen(context, builder, signature, args):  # noqa: ANN001, ANN202
+    def codegen(context, builder, signature, args):
         if not _has_arrays(value):
             return args[0]
         return _without_owner(context, builder, value, args[0])

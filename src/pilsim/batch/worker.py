@@ -65,7 +65,8 @@ def run_one(spec: RunSpec, out_dir: str) -> dict[str, Any]:
 
     try:
         scenario = validate_model(Scenario, spec.data, source=spec.base_path)
-        _, metrics = run_to_folder(scenario, Path(spec.base_path), folder, extra=batch_section)
+        # The pool has a worker per core: a run's own second-core helpers would only compete.
+        _, metrics = run_to_folder(scenario, Path(spec.base_path), folder, extra=batch_section, second_core=False)
         return json.loads(dumps(metrics))
     except ConfigError as exc:
         # Valid tables that cannot be set up (an aircraft that does not trim) fail this run only.

@@ -16,7 +16,6 @@ import sys
 import click
 
 from pilsim._version import __version__
-
 from pilsim.cli.batch import batch
 from pilsim.cli.bench import bench
 from pilsim.cli.common import collect_garbage

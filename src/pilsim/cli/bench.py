@@ -18,19 +18,30 @@ DEFAULT_SCENARIO = Path(__file__).resolve().parents[3] / "experiments" / "wake-e
 
 @click.command()
 @click.option("--json", "as_json", is_flag=True, help="Print the figures as JSON.")
-@click.option("--realtime-seconds", "realtime_s", type=click.FloatRange(min=0.0, min_open=True), default=60.0,
-              show_default=True, help="Length of the paced real-time run, s.")
-@click.option("--skip-batch", is_flag=True, help="Skip the batch-throughput measurement (d).")
 @click.option("--scenario", "scenario_file", type=click.Path(path_type=Path), default=None,
               help="Scenario to measure (default experiments/wake-encounter.toml).")
-def bench(as_json: bool, realtime_s: float, skip_batch: bool, scenario_file: Path | None) -> None:
-    """Measure steps/s of JSBSim alone and of the full pipeline, real-time lateness, batch throughput."""
-    from pilsim.bench import format_bench, run_bench
+@click.option("--pairs", type=click.IntRange(min=1), default=5, show_default=True,
+              help="Whole-process measurements: pairs of runs timed in turn (medians are quoted).")
+@click.option("--long-seconds", "long_s", type=click.FloatRange(min=0.0, min_open=True), default=600.0,
+              show_default=True, help="Simulated length of the long run, s.")
+@click.option("--short-seconds", "short_s", type=click.FloatRange(min=0.0, min_open=True), default=40.0,
+              show_default=True, help="Simulated length of the short run (cost linear in duration), s.")
+@click.option("--stage-seconds", "stage_s", type=click.FloatRange(min=0.0, min_open=True), default=120.0,
+              show_default=True, help="Simulated length of the per-stage measurement, s.")
+@click.option("--realtime-seconds", "realtime_s", type=click.FloatRange(min=0.0, min_open=True), default=600.0,
+              show_default=True, help="Length of the paced real-time run, s.")
+@click.option("--skip-realtime", is_flag=True, help="Skip the real-time measurement (c).")
+@click.option("--skip-batch", is_flag=True, help="Skip the batch-throughput measurement (d).")
+def bench(as_json: bool, scenario_file: Path | None, pairs: int, long_s: float, short_s: float, stage_s: float,
+          realtime_s: float, skip_realtime: bool, skip_batch: bool) -> None:
+    """Time pil run against a bare JSBSim loop as whole processes, the start-up, each stage in
+    us per frame, real-time lateness and batch throughput; each figure next to its target."""
+    from pilsim.bench.report import format_bench, run_bench
     from pilsim.cli.run import compile_kernels
     from pilsim.flight.catalog import find_aircraft
     from pilsim.scenario import load_scenario
 
-    path = scenario_file or DEFAULT_SCENARIO
+    path = (scenario_file or DEFAULT_SCENARIO).resolve()
     try:
         scenario = load_scenario(path)
         find_aircraft(scenario, path)
@@ -38,9 +49,12 @@ def bench(as_json: bool, realtime_s: float, skip_batch: bool, scenario_file: Pat
         raise bad_input(str(exc)) from None
     compile_kernels()
     with tempfile.TemporaryDirectory(prefix="pilsim-bench-") as scratch:
-        batch_dir = None if skip_batch else Path(scratch)
         try:
-            figures = run_bench(scenario, path.resolve(), realtime_s=realtime_s, batch_dir=batch_dir)
+            figures = run_bench(scenario, path, scratch=Path(scratch), pairs=pairs, long_s=long_s, short_s=short_s,
+                                stage_s=stage_s, realtime_s=None if skip_realtime else realtime_s,
+                                batch=not skip_batch)
         except KeyboardInterrupt:
             raise click.exceptions.Exit(EXIT_INTERRUPTED) from None
+        except RuntimeError as exc:
+            raise click.ClickException(str(exc)) from None
     click.echo(json.dumps(figures, indent=2) if as_json else format_bench(figures))

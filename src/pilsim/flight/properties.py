@@ -6,7 +6,7 @@ z up; pilsim's body axes have x forward, y right, z down (DESIGN.md).
 
 from __future__ import annotations
 
-# This module imports nothing, so that a bare JSBSim loop (benchmarks/bare_jsbsim.py) can read
+# This module imports nothing, so that a bare JSBSim loop (pilsim.bench.bare) can read
 # the same properties as the pipeline without loading pilsim.
 
 # Keys are the values of pilsim.scenario.pilot.Control (a str enum, so its members find them).

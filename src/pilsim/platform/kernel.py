@@ -38,9 +38,12 @@ import numpy as np
 
 from pilsim.borrowing import borrowed
 from pilsim.jit import njit
-
 from pilsim.platform.dynamics import servo_actuator_into, servo_dof_into
-from pilsim.platform.frame_kinematics import leg_terms_into, matvec_plus_into, stroke_usage_into
+from pilsim.platform.frame_kinematics import (
+    leg_terms_into,
+    matvec_plus_into,
+    stroke_usage_into,
+)
 from pilsim.platform.governor import govern_into
 from pilsim.platform.kernel_layout import (
     C_COMMAND_RING,

@@ -29,11 +29,15 @@ def run_to_folder(
     *,
     realtime: bool = False,
     extra: Callable[[], dict[str, Any]] | None = None,
+    second_core: bool = True,
 ) -> tuple[RunResult, dict[str, Any]]:
     """Set up, run and judge a scenario into ``folder``; return the result and the metrics written.
 
     ``extra`` is called just before ``metrics.json`` is written and its entries join the metrics
-    (a batch worker's section with the run's identity and elapsed time).
+    (a batch worker's section with the run's identity and elapsed time). ``second_core`` lets the
+    run put its log writer in a child process and its motion chain on a second thread; a batch
+    worker, one of a pool with a worker per core, runs all in its own thread instead (the same
+    bytes either way).
 
     Raises
     ------
@@ -46,7 +50,7 @@ def run_to_folder(
     with prepared:
         folder.mkdir(parents=True, exist_ok=True)
         with (folder / LOG_FILE).open("wb") as stream:
-            result = execute(prepared, stream)
+            result = execute(prepared, stream, forked=second_core, threaded=second_core)
     metrics: dict[str, Any] = {"scenario": scenario.name, "scenario_file": str(scenario_path), **result.as_dict()}
     # Judged from the run's own columns (nothing decoded); an interrupted or failed run on the
     # frames it did, so nothing computed is lost.

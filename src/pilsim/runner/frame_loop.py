@@ -67,7 +67,7 @@ def _diverged_detail(code: int, row: np.ndarray) -> str:
     return f"angle of attack {motion.alpha_rad * RAD_TO_DEG:.1f} deg at t = {t:.3f} s"
 
 
-class _Motion:
+class MotionChain:
     """The motion chain's kernel arrays (cueing, platform, perception) and its pending command."""
 
     def __init__(self, pipe: Pipeline) -> None:
@@ -151,7 +151,7 @@ def run_frames(
                                                                       GustLoads))
     aircraft, cueing, platform, perception = (arrays[r] for r in (AircraftMotion, CueingOutput, PlatformState,
                                                                    PerceivedCues))
-    motion = _Motion(pipe)
+    motion = MotionChain(pipe)
     flight, live = pipe.flight, pipe.live
     handles = flight.native() if native else None
     synthetic = pipe.synthetic

@@ -41,14 +41,17 @@ def package_versions() -> dict[str, str]:
     return versions
 
 
-def execute(pipe: Pipeline, stream: IO[bytes], *, native: bool = True, forked: bool = True) -> RunResult:
+def execute(pipe: Pipeline, stream: IO[bytes], *, native: bool = True, forked: bool = True,
+            threaded: bool = True) -> RunResult:
     """Run a prepared scenario, logging into ``stream`` (an MCAP file the caller opened).
 
     The log's metadata holds the fully resolved configuration, the package versions, the seed,
     the platform's joints and the log's start time; the result carries the run's columns.
     ``native=False`` steps JSBSim from Python (:func:`~pilsim.runner.frame_loop.run_frames`);
     ``forked`` lets a child process write the log when ``stream`` is a file
-    (:func:`~pilsim.runner.run_log.open_log`). Either way the same bytes.
+    (:func:`~pilsim.runner.run_log.open_log`); ``threaded`` runs the motion chain and the log
+    hand-over on a second thread (:func:`~pilsim.runner.frame_loop.run_frames`). Either way the
+    same bytes.
     """
     scenario = pipe.scenario
     record = scenario.record
@@ -77,7 +80,7 @@ def execute(pipe: Pipeline, stream: IO[bytes], *, native: bool = True, forked: b
         gc.collect()
         gc.freeze()
     try:
-        result, columns = run_frames(pipe, log_over, pacer=pacer, native=native)
+        result, columns = run_frames(pipe, log_over, pacer=pacer, native=native, threaded=threaded)
     finally:
         if realtime:
             gc.unfreeze()

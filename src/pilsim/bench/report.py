@@ -1,0 +1,154 @@
+"""``pil bench``'s figures, each next to its target, and their text report.
+
+(a) whole processes (:mod:`pilsim.bench.processes`): ``pil run`` of the scenario for the long
+    duration against the bare JSBSim loop of the same frames; the long run against a short one;
+    the command line's start-up against importing click (and pydantic);
+(b) the stage table in µs per frame (:mod:`pilsim.bench.stages`);
+(c) the real-time mode: frame lateness percentiles and overruns over a paced run;
+(d) batch throughput on a small sweep with 1 and 2 local workers (pools warmed up first).
+
+Targets are reported against, never asserted (:data:`TARGETS`).
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+from pilsim.scenario.model import Scenario
+
+__all__ = ["TARGETS", "batch_throughput", "format_bench", "realtime", "run_bench"]
+
+# Issue 14's targets: (name, comparison, bound).
+TARGETS: dict[str, tuple[str, float]] = {
+    "speed_ratio": (">=", 0.5),
+    "long_to_short_cost": ("<=", 16.0),
+    "startup_version_ratio": ("<=", 3.0),
+    "startup_help_ratio": ("<=", 3.0),
+    "startup_validate_ratio": ("<=", 3.0),
+    "realtime_lateness_p99_ms": ("<=", 1.0),
+    "realtime_overruns": ("<=", 0),
+    "batch_2_to_1_ratio": (">=", 1.8),
+}
+
+
+def realtime(scenario: Scenario, path: Path, *, seconds: float) -> dict[str, Any]:
+    """(c) Frame lateness and overruns of a paced run of ``seconds`` simulated (= wall) seconds."""
+    from pilsim.runner.setup import execute, prepare_run
+
+    paced = scenario.with_simulation(duration_s=seconds)
+    with prepare_run(paced, path, realtime=True) as prepared:
+        result = execute(prepared, io.BytesIO())
+    return {"seconds": seconds, "rate_hz": scenario.simulation.rate_hz, "status": result.status.value,
+            **(result.pacing or {})}
+
+
+def batch_throughput(path: Path, out_root: Path, *, runs: int = 8, duration_s: float = 10.0) -> dict[str, Any]:
+    """(d) Runs per minute of a small sweep (``runs`` repeats of ``path``) with 1 and 2 workers."""
+    from pilsim.batch.expand import expand_sweep
+    from pilsim.batch.local_backend import ProcessPoolBackend
+    from pilsim.batch.run import run_batch
+    from pilsim.scenario.load import read_toml
+    from pilsim.scenario.sweep import Sweep, SweepFile
+
+    sweep = Sweep(name="bench", base=path.name, repeats=runs,
+                  overrides={"simulation": {"duration_s": duration_s, "motion_settle_s": 0.0}})
+    base_data = read_toml(path)
+    base_data.setdefault("name", path.stem)
+    plan = expand_sweep(SweepFile(path=path.parent / "bench-sweep.toml", sweep=sweep, base_path=path,
+                                  base_data=base_data))
+    figures: dict[str, Any] = {"runs": runs, "run_duration_s": duration_s, "workers": {}}
+    for workers in (1, 2):
+        with ProcessPoolBackend(workers) as backend:
+            backend.warm_up()
+            start = time.perf_counter()
+            outcome = run_batch(plan, out_root / f"workers-{workers}", backend)
+            wall = time.perf_counter() - start
+        figures["workers"][str(workers)] = {"wall_time_s": wall, "runs_per_min": runs / wall * 60.0,
+                                            "completed": outcome.statuses.get("completed", 0)}
+    one, two = (figures["workers"][k]["runs_per_min"] for k in ("1", "2"))
+    figures["ratio_2_to_1"] = two / one
+    return figures
+
+
+def _check(name: str, value: float) -> dict[str, Any]:
+    op, bound = TARGETS[name]
+    met = value >= bound if op == ">=" else value <= bound
+    return {"value": value, "target": f"{op} {bound:g}", "met": bool(met)}
+
+
+def run_bench(scenario: Scenario, path: Path, *, scratch: Path, pairs: int, long_s: float, short_s: float,
+              stage_s: float, realtime_s: float | None, batch: bool) -> dict[str, Any]:
+    """Every measurement, and each headline figure next to its target (``figures["targets"]``).
+
+    ``realtime_s=None`` skips (c), ``batch=False`` skips (d). The machine's load average before
+    and after is part of the figures: other processes on the same cores slow (a) and (b), spoil
+    (c) and flatten (d).
+    """
+    from pilsim.bench.processes import startup_figures, whole_run_figures
+    from pilsim.bench.stages import stage_table
+
+    load_before = os.getloadavg()[0]
+    whole = whole_run_figures(path, scratch, long_s=long_s, short_s=short_s, pairs=pairs)
+    startup = startup_figures(path, pairs=pairs)
+    stages = stage_table(scenario, path, duration_s=stage_s)
+    checks = {
+        "speed_ratio": _check("speed_ratio", whole["speed_ratio"]),
+        # A 600 s run may cost at most 16 x a 40 s one: the bound scales with the durations.
+        "long_to_short_cost": _check("long_to_short_cost", whole["long_to_short_cost"] * 15.0 / whole["duration_ratio"]),
+        "startup_version_ratio": _check("startup_version_ratio", startup["version"]["ratio"]),
+        "startup_help_ratio": _check("startup_help_ratio", startup["help"]["ratio"]),
+        "startup_validate_ratio": _check("startup_validate_ratio", startup["validate"]["ratio"]),
+    }
+    out: dict[str, Any] = {"scenario": scenario.name, "aircraft": scenario.aircraft.name,
+                           "rate_hz": scenario.simulation.rate_hz, "whole_run": whole, "startup": startup,
+                           "stages": stages}
+    if realtime_s is not None:
+        paced = realtime(scenario, path, seconds=realtime_s)
+        out["realtime"] = paced
+        checks["realtime_lateness_p99_ms"] = _check("realtime_lateness_p99_ms", paced.get("lateness_p99_ms", float("inf")))
+        checks["realtime_overruns"] = _check("realtime_overruns", paced.get("overruns", 1))
+    if batch:
+        out["batch"] = batch_throughput(path, scratch / "batch")
+        checks["batch_2_to_1_ratio"] = _check("batch_2_to_1_ratio", out["batch"]["ratio_2_to_1"])
+    out["targets"] = checks
+    out["load_average_1min"] = {"before": load_before, "after": os.getloadavg()[0], "cores": os.cpu_count()}
+    return out
+
+
+def format_bench(figures: dict[str, Any]) -> str:
+    """The text report of :func:`run_bench`'s figures."""
+    w, s = figures["whole_run"], figures["startup"]
+    lines = [
+        f"pil bench: {figures['scenario']} ({figures['aircraft']}, {figures['rate_hz']:g} Hz)",
+        f"  (a) whole processes, median of {w['pairs']} pairs run in turn:",
+        (f"      pil run {w['long_s']:g} s {w['pil_run_wall_s']:.2f} s, bare JSBSim loop "
+         f"{w['bare_jsbsim_wall_s']:.2f} s: speed ratio {w['speed_ratio']:.3f} "
+         f"(pairs {w['speed_ratio_range'][0]:.3f}-{w['speed_ratio_range'][1]:.3f})"),
+        (f"      pil run {w['long_s']:g} s costs {w['long_to_short_cost']:.2f} x a {w['short_s']:g} s run "
+         f"({w['short_run_wall_s']:.2f} s)"),
+        (f"      start-up: --version {s['version']['wall_s']:.3f} s ({s['version']['ratio']:.2f} x import click), "
+         f"--help {s['help']['wall_s']:.3f} s ({s['help']['ratio']:.2f} x), validate {s['validate']['wall_s']:.3f} s "
+         f"({s['validate']['ratio']:.2f} x import click, pydantic)"),
+        f"  (b) stages over {figures['stages']['duration_s']:g} s ({figures['stages']['frames']} frames), us/frame:",
+    ]
+    lines += [f"      {name:<14} {value:8.2f}" for name, value in figures["stages"]["us_per_frame"].items()]
+    if "realtime" in figures:
+        c = figures["realtime"]
+        lines.append(f"  (c) real time {c['seconds']:g} s at {c['rate_hz']:g} Hz: lateness p50 "
+                     f"{c.get('lateness_p50_ms', 0):.3f} ms, p99 {c.get('lateness_p99_ms', 0):.3f} ms, max "
+                     f"{c.get('lateness_max_ms', 0):.3f} ms, overruns {c.get('overruns', 0)} of {c.get('frames', 0)} frames")
+    if "batch" in figures:
+        d = figures["batch"]
+        w1, w2 = d["workers"]["1"], d["workers"]["2"]
+        lines.append(f"  (d) batch of {d['runs']} runs x {d['run_duration_s']:g} s: 1 worker {w1['runs_per_min']:.1f} "
+                     f"runs/min, 2 workers {w2['runs_per_min']:.1f} runs/min: ratio {d['ratio_2_to_1']:.2f}")
+    lines.append("  targets:")
+    for name, check in figures["targets"].items():
+        lines.append(f"      {name:<26} {check['value']:10.3f}  {check['target']:<8} {'met' if check['met'] else 'NOT met'}")
+    load = figures["load_average_1min"]
+    lines.append(f"  load average (1 min) {load['before']:.2f} before, {load['after']:.2f} after, on {load['cores']} cores")
+    return "\n".join(lines)
