@@ -183,8 +183,10 @@ def _envelope_metrics(platform, scenario: Scenario, n: int) -> dict[str, Any]:
     limits = scenario.platform.limits
     dof_usage = platform.dof_usage[:n]
     actuator_usage = platform.actuator_usage[:n]
-    velocity_usage = np.abs(platform.velocity[:n]) / np.asarray(limits.velocity)
-    acceleration_usage = np.abs(platform.acceleration[:n]) / np.asarray(limits.acceleration)
+    # Element-wise work on (6, N) copies: numpy walks an (N, 6) column block six values at a time.
+    velocity_usage = (np.abs(np.ascontiguousarray(platform.velocity[:n].T)) / np.asarray(limits.velocity)[:, None]).T
+    acceleration_usage = (np.abs(np.ascontiguousarray(platform.acceleration[:n].T))
+                          / np.asarray(limits.acceleration)[:, None]).T
     dt_s = scenario.simulation.dt_s
     summary = usage_summary(dof_usage, actuator_usage, dt_s=dt_s)
     rates = usage_summary(velocity_usage, acceleration_usage, dt_s=dt_s)
@@ -220,7 +222,7 @@ def _envelope_metrics(platform, scenario: Scenario, n: int) -> dict[str, Any]:
 
 
 def _interventions(platform, n: int) -> dict[str, int]:
-    counts = np.rint(platform.interventions[:n].sum(axis=0)).astype(np.int64)
+    counts = np.rint(np.ascontiguousarray(platform.interventions[:n].T).sum(axis=1)).astype(np.int64)
     return {kind.name.lower(): int(counts[kind]) for kind in Intervention}
 
 

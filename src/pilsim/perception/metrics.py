@@ -164,6 +164,8 @@ def cue_fidelity_metrics(
         reference = "given"
     cues_a = np.hstack([f_a - ref_a, w_a])
     cues_s = np.hstack([f_s - ref_s, w_s])
+    # One contiguous series per axis: every figure below is a pass over one axis's series.
+    axes_a, axes_s = np.ascontiguousarray(cues_a.T), np.ascontiguousarray(cues_s.T)
     thresholds = config.f_threshold_mps2 + config.omega_threshold_radps
 
     axes: dict[str, Any] = {}
@@ -174,7 +176,7 @@ def cue_fidelity_metrics(
     for i, axis in enumerate(AXES):
         unit = "mps2" if axis in LINEAR_AXES else "radps"
         metrics, false, missing = _axis_metrics(
-            t, cues_a[:, i], cues_s[:, i], threshold=thresholds[i], unit=unit, dt_s=dt_s,
+            t, axes_a[i], axes_s[i], threshold=thresholds[i], unit=unit, dt_s=dt_s,
             config=config,
         )
         axes[axis] = metrics

@@ -187,12 +187,15 @@ def usage_summary(
         if arr.ndim != 2 or arr.shape[1] != 6:
             raise ValueError(f"{name} must have shape (N, 6), got {arr.shape}")
     n = max(dof.shape[0], 1)
-    above_dof = np.sum(dof > threshold, axis=0)
-    above_act = np.sum(act > threshold, axis=0)
+    # Reduced over time as six contiguous series: numpy's reductions along the first axis of an
+    # (N, 6) array go six values at a time, several times slower on a run's rows.
+    dof, act = np.ascontiguousarray(dof.T), np.ascontiguousarray(act.T)
+    above_dof = np.count_nonzero(dof > threshold, axis=1)
+    above_act = np.count_nonzero(act > threshold, axis=1)
     return UsageSummary(
         threshold=float(threshold),
-        max_dof=dof.max(axis=0) if dof.size else np.zeros(6),
-        max_actuator=act.max(axis=0) if act.size else np.zeros(6),
+        max_dof=dof.max(axis=1) if dof.size else np.zeros(6),
+        max_actuator=act.max(axis=1) if act.size else np.zeros(6),
         time_above_dof_s=above_dof * dt_s,
         time_above_actuator_s=above_act * dt_s,
         fraction_above_dof=above_dof / n,
