@@ -369,7 +369,10 @@ def _strip_loads(strips, velocity, lat, vert, half_rho_v, out):
         b_y += v_vert * strips[i, S_WEIGHTS + 1]
         b_z += v_vert * strips[i, S_WEIGHTS + 2]
     uniform = (lat[0] * a_x + vert[0] * b_x, lat[1] * a_y + vert[1] * b_y, lat[2] * a_z + vert[2] * b_z)
-    out[OUT_FORCE:OUTPUT_WIDTH] = 0.0
+    # Sums in local variables (strip by strip, in the order of the row sums they replace, so the
+    # same bits): written through ``out`` they could not stay in registers, ``out`` might alias.
+    f_x = f_y = f_z = m_x = m_y = m_z = 0.0
+    s0_x = s0_y = s0_z = s1_x = s1_y = s1_z = s2_x = s2_y = s2_z = 0.0
     for i in range(n):
         n_x, n_y, n_z = strips[i, S_NORMAL], strips[i, S_NORMAL + 1], strips[i, S_NORMAL + 2]
         along = velocity[0, i] * (n_x * lat[0] + n_y * lat[1] + n_z * lat[2]) + velocity[1, i] * (
@@ -377,12 +380,28 @@ def _strip_loads(strips, velocity, lat, vert, half_rho_v, out):
         )
         normal_uniform = n_x * uniform[0] + n_y * uniform[1] + n_z * uniform[2]
         force = (half_rho_v * strips[i, S_EFFECTIVENESS]) * (along - normal_uniform)
-        for j in range(3):
-            arm = strips[i, S_ARM + j]
-            out[OUT_FORCE + j] += force * strips[i, S_NORMAL + j]
-            out[OUT_MOMENT + j] += force * arm
-            # Every surface row takes every strip, weighted 0 or 1, so that a non-finite strip
-            # force spoils every row, as the matrix product it replaces does.
-            for s in range(3):
-                out[OUT_BY_SURFACE + 3 * s + j] += (strips[i, S_SURFACE + s] * force) * arm
+        arm_x, arm_y, arm_z = strips[i, S_ARM], strips[i, S_ARM + 1], strips[i, S_ARM + 2]
+        f_x += force * n_x
+        f_y += force * n_y
+        f_z += force * n_z
+        m_x += force * arm_x
+        m_y += force * arm_y
+        m_z += force * arm_z
+        # Every surface row takes every strip, weighted 0 or 1, so that a non-finite strip force
+        # spoils every row, as the matrix product it replaces does.
+        w0, w1, w2 = strips[i, S_SURFACE] * force, strips[i, S_SURFACE + 1] * force, strips[i, S_SURFACE + 2] * force
+        s0_x += w0 * arm_x
+        s0_y += w0 * arm_y
+        s0_z += w0 * arm_z
+        s1_x += w1 * arm_x
+        s1_y += w1 * arm_y
+        s1_z += w1 * arm_z
+        s2_x += w2 * arm_x
+        s2_y += w2 * arm_y
+        s2_z += w2 * arm_z
+    out[OUT_FORCE], out[OUT_FORCE + 1], out[OUT_FORCE + 2] = f_x, f_y, f_z
+    out[OUT_MOMENT], out[OUT_MOMENT + 1], out[OUT_MOMENT + 2] = m_x, m_y, m_z
+    out[OUT_BY_SURFACE], out[OUT_BY_SURFACE + 1], out[OUT_BY_SURFACE + 2] = s0_x, s0_y, s0_z
+    out[OUT_BY_SURFACE + 3], out[OUT_BY_SURFACE + 4], out[OUT_BY_SURFACE + 5] = s1_x, s1_y, s1_z
+    out[OUT_BY_SURFACE + 6], out[OUT_BY_SURFACE + 7], out[OUT_BY_SURFACE + 8] = s2_x, s2_y, s2_z
     return uniform
