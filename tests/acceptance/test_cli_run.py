@@ -140,8 +140,7 @@ def test_divergence_exits_1_and_closes_log(tmp_path, write_scenario):
 
 
 def test_exception_mid_run_leaves_readable_log(tmp_path, write_scenario, monkeypatch):
-    from pilsim.runner import execute, prepare_run
-    from pilsim.runner import frame_loop
+    from pilsim.runner import execute, frame_loop, prepare_run
     from pilsim.runner.result import RunStatus
     from pilsim.scenario import load_scenario
 
@@ -165,11 +164,17 @@ def test_exception_mid_run_leaves_readable_log(tmp_path, write_scenario, monkeyp
     assert log.count(AircraftMotion.TOPIC) == log.count(PilotControls.TOPIC) == 120
 
 
+def _default_sigint() -> None:
+    # A test run in the background or under nohup hands its children SIGINT ignored, and Python
+    # then installs no KeyboardInterrupt handler: give the run the disposition of a terminal's.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(tmp_path: Path, scenario: Path, *extra: str) -> subprocess.Popen:
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     return subprocess.Popen(
         [sys.executable, "-m", "pilsim.cli", "run", str(scenario), "--out", str(tmp_path / "out"), *extra],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, preexec_fn=_default_sigint,
     )
 
 
@@ -188,6 +193,7 @@ def _wait_for_log(tmp_path: Path, size: int = 5000, timeout_s: float = 60.0) -> 
     raise AssertionError("the run did not start writing messages")
 
 
+@pytest.mark.slow
 def test_ctrl_c_finishes_the_log(tmp_path, write_scenario):
     scenario = write_scenario(SHORT.format(duration=600.0, seed=0))
     process = _start(tmp_path, scenario, "--realtime")
@@ -204,6 +210,7 @@ def test_ctrl_c_finishes_the_log(tmp_path, write_scenario):
     assert log.count(AircraftMotion.TOPIC) == metrics["frames"]
 
 
+@pytest.mark.slow
 def test_hard_kill_keeps_flushed_chunks(tmp_path, write_scenario):
     scenario = write_scenario(SHORT.format(duration=600.0, seed=0))
     process = _start(tmp_path, scenario, "--realtime")

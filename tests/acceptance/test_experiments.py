@@ -9,15 +9,16 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from pilsim.signals import AircraftMotion, PilotControls
 from pilsim.cli import main
-from pilsim.record import read_log
 from pilsim.metrics import metrics_schema
+from pilsim.record import read_log
+from pilsim.signals import AircraftMotion, PilotControls
 from tests.conftest import EXPERIMENTS
 
 RUNNABLE = sorted(p for p in EXPERIMENTS.glob("*.toml") if not p.name.startswith(("identify", "tune", "omct", "sweep")))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", RUNNABLE, ids=lambda p: p.stem)
 def test_experiment_runs(tmp_path, path):
     result = CliRunner().invoke(main, ["run", str(path), "--out", str(tmp_path), "--duration", "4"])

@@ -5,15 +5,17 @@ from __future__ import annotations
 import base64
 import re
 
+import pytest
 from click.testing import CliRunner
 
 from pilsim.cli import main
 from pilsim.record import FramesWriter
-from pilsim.signals import AircraftMotion
 from pilsim.scenario.record import RecordConfig
+from pilsim.signals import AircraftMotion
 from tests.conftest import EXPERIMENTS
 
 
+@pytest.mark.slow
 def test_report_of_a_run_and_of_its_truncated_log(tmp_path):
     run = tmp_path / "run"
     assert CliRunner().invoke(main, ["run", str(EXPERIMENTS / "wake-encounter.toml"), "--out", str(run), "--duration", "12"]).exit_code == 0

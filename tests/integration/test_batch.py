@@ -15,11 +15,11 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from pilsim.batch.run import run_batch
-from pilsim.cli.batch import batch
-from pilsim.batch.worker import write_record
-from pilsim.batch.local_backend import ProcessPoolBackend
 from pilsim.batch.expand import expand_sweep
+from pilsim.batch.local_backend import ProcessPoolBackend
+from pilsim.batch.run import run_batch
+from pilsim.batch.worker import write_record
+from pilsim.cli.batch import batch
 from pilsim.scenario.sweep import load_sweep
 from tests.conftest import EXPERIMENTS
 
@@ -65,6 +65,7 @@ def local_batch(tmp_path_factory):
     return sweep, out, result
 
 
+@pytest.mark.slow
 def test_table_has_one_row_per_run_and_failures_are_recorded(local_batch):
     sweep, out, result = local_batch
     assert result.exit_code == 1, result.output
@@ -102,6 +103,7 @@ def test_every_record_follows_the_metrics_schema(local_batch):
         jsonschema.validate(json.loads(path.read_text()), metrics_schema())
 
 
+@pytest.mark.slow
 def test_rerun_skips_finished_runs_and_redoes_failed_and_deleted_ones(local_batch):
     sweep, out, _ = local_batch
     table = (out / "results.csv").read_bytes()
@@ -121,6 +123,7 @@ def test_rerun_skips_finished_runs_and_redoes_failed_and_deleted_ones(local_batc
     assert (out / "results.csv").read_bytes() == table
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_identical_table(local_batch, tmp_path):
     pytest.importorskip("distributed")
     sweep, out, _ = local_batch
@@ -129,6 +132,7 @@ def test_dask_local_cluster_gives_the_identical_table(local_batch, tmp_path):
     assert (tmp_path / "dask" / "results.csv").read_bytes() == (out / "results.csv").read_bytes()
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_is_bad_input_before_any_run(local_batch, tmp_path):
     pytest.importorskip("distributed")
     sweep, _, _ = local_batch
@@ -149,6 +153,7 @@ def test_bad_sweep_key_is_exit_2_naming_it(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_ctrl_c_keeps_finished_runs_and_the_rerun_does_only_the_rest(tmp_path):
     sweep = tmp_path / "long.toml"
     sweep.write_text(textwrap.dedent(f"""
@@ -185,6 +190,7 @@ def _crash_on_second_run(spec, out_dir):
     return write_record(spec, out_dir, {"status": "completed", "frames": 1}, elapsed_s=0.0, worker="test")
 
 
+@pytest.mark.slow
 def test_a_dying_worker_fails_its_run_only(local_batch, tmp_path):
     sweep, _, _ = local_batch
     plan = expand_sweep(load_sweep(sweep))

@@ -45,6 +45,7 @@ def small_run(tmp_path_factory):
     return tmp / "out", result.output
 
 
+@pytest.mark.slow
 def test_outputs_are_written(small_run):
     out, text = small_run
     for name in ("describing_functions.json", "describing_functions.csv", "describing_functions.md", "platform_fit.toml",
@@ -92,6 +93,7 @@ def test_eq10_matches_the_direct_platform_path(small_run):
         assert np.allclose(eq10["phase_deg"], direct["phase_deg"], atol=1.0)
 
 
+@pytest.mark.slow
 def test_recorded_csv_gives_the_same_result(tmp_path):
     config = validate_model(IdentifyConfig, {"excitation": {"harmonics": [2, 10], "hold_s": 19.0},
                                              "tests": [{"path": "platform", "channels": ["sway"]}],
@@ -150,6 +152,7 @@ class BenchRoll:
     rate: float = quantity("rad/s", "Measured roll rate")
 
 
+@pytest.mark.slow
 def test_recorded_mcap_source(tmp_path):
     from pilsim.record import FramesWriter
     from pilsim.scenario.record import RecordConfig

@@ -9,12 +9,13 @@ import sys
 import time
 
 import numpy as np
+import pytest
 from pymavlink.dialects.v10 import ardupilotmega as mavlink
 
 from pilsim.pilot.live import LiveInput
-from pilsim.signals import AircraftMotion, PilotControls
 from pilsim.record import read_log
 from pilsim.record.reader import read_trace
+from pilsim.signals import AircraftMotion, PilotControls
 from tests.conftest import EXPERIMENTS, run_scenario
 
 
@@ -46,6 +47,7 @@ def test_gust_reaches_the_aircraft(tmp_path):
     assert np.max(np.abs(alpha[:120] - alpha[0])) < 1e-3
 
 
+@pytest.mark.slow
 def test_live_input_in_a_realtime_run(tmp_path):
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
         probe.bind(("127.0.0.1", 0))

@@ -10,15 +10,13 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from pilsim.fields import frame_from_row
-from pilsim.cueing.records import CueingOutput
-from pilsim.perception import PerceivedCues
-from pilsim.platform import PlatformState
-from pilsim.disturbance.records import WakeDiagnostics
 from pilsim.cli import main
+from pilsim.cueing.records import CueingOutput
+from pilsim.disturbance.records import WakeDiagnostics
+from pilsim.fields import frame_from_row
 from pilsim.ident.session import run_identification
-from pilsim.perception import perceive
-from pilsim.platform import delay_frames
+from pilsim.perception import PerceivedCues, perceive
+from pilsim.platform import PlatformState, delay_frames
 from pilsim.scenario import load_scenario, validate_model
 from pilsim.scenario.identify import IdentifyConfig
 from pilsim.scenario.model import Scenario
@@ -55,6 +53,7 @@ def _identify(tmp_path, name: str, text: str):
     return out, json.loads((out / "describing_functions.json").read_text())
 
 
+@pytest.mark.slow
 def test_identify_fit_paste_identify_again_within_2_percent_and_2_degrees(tmp_path):
     out, first = _identify(tmp_path, "first", 'rate_hz = 120.0\n' + AGARD + DYNAMICS)
     fitted = (out / "platform_fit.toml").read_text()
@@ -92,6 +91,7 @@ def test_tau1_is_the_implemented_delay_within_1_ms(rate_hz, delay_ms):
     assert result.delays["phase_corrected_for_delay_s"] == result.delays["command_delay_s"]
 
 
+@pytest.mark.slow
 def test_tune_platform_df_is_the_df_pil_identify_gives_for_the_scenarios_platform(tmp_path):
     scenario = load_scenario(EXPERIMENTS / "wake-encounter.toml")
     source = ModelDFConfig(harmonics=(20, 50), hold_s=19.0)
@@ -120,6 +120,7 @@ def _times_s(log, topic):
     return log.times_s(topic)
 
 
+@pytest.mark.slow
 def test_log_time_is_the_time_of_the_content_on_every_topic(wake_run):
     log, scenario = wake_run
     dt = scenario.simulation.dt_s

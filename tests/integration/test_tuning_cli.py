@@ -11,8 +11,8 @@ import click
 import pytest
 from click.testing import CliRunner
 
-from pilsim.scenario import load_scenario
 from pilsim.cli.tune import omct, tune
+from pilsim.scenario import load_scenario
 from tests.conftest import EXPERIMENTS, write_measured_df
 
 
@@ -69,6 +69,7 @@ def _write(tmp_path, text, name="tune.toml", *, platform=None):
     return path
 
 
+@pytest.mark.slow
 def test_tune_writes_every_output_and_exits_0_when_met(cli, tmp_path):
     out = tmp_path / "out"
     result = cli("tune", _write(tmp_path, TUNE, platform=(8.0, 0.7, 0.0)), "--out", out)
@@ -97,6 +98,7 @@ def test_tune_writes_every_output_and_exits_0_when_met(cli, tmp_path):
     assert tomllib.loads((out / "tuned-cueing.toml").read_text())["cueing"]["sway"]["highpass"]["order"] == 3
 
 
+@pytest.mark.slow
 def test_tune_exits_1_with_the_best_result_when_the_masks_cannot_be_met(cli, tmp_path):
     out = tmp_path / "out"
     result = cli("tune", _write(tmp_path, TUNE, platform=(1.0, 0.35, 0.034)), "--out", out)
@@ -116,6 +118,7 @@ def test_tune_exits_2_on_bad_input(cli, tmp_path):
     assert cli("tune", tmp_path / "missing.toml").exit_code == 2
 
 
+@pytest.mark.slow
 def test_omct_writes_its_table_and_plot(cli, tmp_path):
     config = _write(tmp_path, """
     [omct]

@@ -85,6 +85,7 @@ def _analytic(f_hz, delay_s=DELAY_S):
     return wn**2 / (s**2 + 2 * ZETA * wn * s + wn**2) * np.exp(-s * delay_s)
 
 
+@pytest.mark.slow
 def test_continuous_system_at_1200_hz_and_decimated_to_120_hz(continuous_test):
     ex, acc = continuous_test
     df = describing_functions(ex.value, acc, ex.table, sample_rate_hz=1200.0,

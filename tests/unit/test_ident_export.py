@@ -99,6 +99,7 @@ def test_csv_has_the_documented_columns_and_values(channels):
     assert all(r["noise_ratio"] == "" for r in rows if r["channel"] == "reference")
 
 
+@pytest.mark.slow
 def test_png_and_html_are_non_trivial(channels, fits):
     png = io.BytesIO()
     write_bode_png(png, channels, fits=fits, title="platform describing functions")

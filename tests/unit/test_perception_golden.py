@@ -13,7 +13,12 @@ import pytest
 from numba import njit
 
 from pilsim.perception import CuePerception, VestibularModel, perceive
-from pilsim.perception.kernels import observer_step, reset_kernel, run_kernel, step_kernel
+from pilsim.perception.kernels import (
+    observer_step,
+    reset_kernel,
+    run_kernel,
+    step_kernel,
+)
 from pilsim.scenario.perception import OtolithGain, PerceptionConfig, VestibularModelSet
 from tests.unit.nrt_check import reference_count_calls
 
@@ -61,6 +66,7 @@ def test_observer_step_and_run_reproduce_the_golden_run(name):
     assert_golden(np.hstack([f_hat, w_hat]), case["y"], f"{name} run")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", [c for c in CASES if c.startswith("pair_")])
 def test_pair_step_and_run_reproduce_the_golden_run(name):
     case = _case(name)
@@ -117,6 +123,7 @@ def test_perceive_reproduces_the_golden_series():
     assert_golden(np.hstack([f_hat, w_hat]), case["y"], "perceive")
 
 
+@pytest.mark.slow
 def test_per_frame_kernels_make_no_reference_counting_calls():
     pair = CuePerception(PerceptionConfig(), 1.0 / 120.0)
     f, w, out = np.array([0.0, 0.0, -9.8]), np.zeros(3), np.empty(12)

@@ -101,6 +101,7 @@ def _fused_loop(params, state, counters, noise, x, out):
     return x.shape[0], STEP_OK
 
 
+@pytest.mark.slow
 def test_kernel_called_from_compiled_code_reproduces_the_golden_run():
     case = _case("long_remnant")
     x = case["x"]
@@ -193,6 +194,7 @@ def test_infinite_heading_raises_as_math_remainder_does():
         pilot.step(0.0, SimpleNamespace(motion=motion(x), perceived_sim_omega_radps=None))
 
 
+@pytest.mark.slow
 def test_per_frame_kernel_makes_no_reference_counting_calls():
     pilot = _pilot(_case("remnant_feedback"))
     pilot.refill_noise()

@@ -6,9 +6,10 @@ from dataclasses import fields
 
 import numba
 import numpy as np
+import pytest
 
-from pilsim.platform import OUTPUT_LAYOUT, HexapodPlatform, PlatformState, step_kernel
 from pilsim.borrowing import borrowed
+from pilsim.platform import OUTPUT_LAYOUT, HexapodPlatform, PlatformState, step_kernel
 from pilsim.platform.kernel_layout import OUTPUT_WIDTH, reset_kernel_state
 from pilsim.platform.sensors import NOISE_BLOCK, NOISE_EXHAUSTED
 from pilsim.scenario.platform import PlatformConfig
@@ -47,6 +48,7 @@ def test_output_layout_is_the_platform_state_record() -> None:
     assert sum(size for _, size in OUTPUT_LAYOUT) == OUTPUT_WIDTH
 
 
+@pytest.mark.slow
 def test_kernel_called_from_compiled_code_equals_run() -> None:
     pose, vel, acc = _commands(600, 1)
     plat = HexapodPlatform(PlatformConfig(), dt_s=DT, seed=4)
@@ -72,6 +74,7 @@ def test_empty_noise_buffer_stops_the_kernel_without_changing_state() -> None:
     reset_kernel_state(s)  # (the shell's reset also restarts the generator)
 
 
+@pytest.mark.slow
 def test_runs_longer_than_the_noise_buffer_equal_frame_by_frame_steps() -> None:
     # 30 Hz samples at 120 Hz: one noise sample per 4 frames, so this needs two refills.
     n = 4 * NOISE_BLOCK * 2 + 100

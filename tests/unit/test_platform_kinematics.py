@@ -9,7 +9,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pilsim.platform import HexapodGeometry, forward_kinematics, inverse_kinematics, leg_terms
+from pilsim.platform import (
+    HexapodGeometry,
+    forward_kinematics,
+    inverse_kinematics,
+    leg_terms,
+)
 from pilsim.platform.frame_kinematics import leg_lengths_into, leg_terms_into
 from pilsim.platform.kinematics import rotation_matrix
 from pilsim.scenario.platform import PlatformConfig
@@ -100,6 +105,7 @@ def test_leg_rates_and_accelerations_match_finite_differences() -> None:
     assert np.max(np.abs(kin.leg_acceleration_mps2 - acc_fd)) < 1e-4
 
 
+@pytest.mark.slow
 def test_single_pose_kernel_equals_batched_kinematics() -> None:
     rng = np.random.default_rng(3)
     upper, base = np.array(GEOMETRY.upper_joints_m), np.array(GEOMETRY.base_joints_m)

@@ -19,15 +19,15 @@ import pytest
 
 from pilsim.cueing.records import CueingOutput
 from pilsim.fields import layout
+from pilsim.metrics import run_metrics
+from pilsim.metrics.judge import scenario_of
 from pilsim.perception import PerceivedCues
 from pilsim.platform import PlatformState
 from pilsim.record import LogError, read_log
 from pilsim.record.frames_writer import FramesWriter
-from pilsim.metrics import run_metrics
 from pilsim.report.data import report_data
 from pilsim.report.html import render_report, write_report
 from pilsim.report.rules import CORRELATION, ENVELOPE_USAGE, INTERVENTIONS, Grade, worst
-from pilsim.metrics.run_metrics import scenario_of
 from pilsim.scenario.flight import SimulationConfig
 from pilsim.scenario.model import Scenario
 from pilsim.scenario.record import RecordConfig
@@ -118,6 +118,7 @@ def _png_size(data: bytes) -> tuple[int, int]:
     return struct.unpack(">II", data[16:24])  # IHDR width, height
 
 
+@pytest.mark.slow
 def test_page_embeds_every_plot_as_png(page):
     images = IMG.findall(page)
     # Specific force, angular rate, tilt, pose, stroke, context.
@@ -154,6 +155,7 @@ def test_page_is_self_contained(page):
     assert "url(" not in page and "@import" not in page
 
 
+@pytest.mark.slow
 def test_status_is_completed_or_taken_from_run_info(log_path, page):
     assert "s-ok'>completed</span>" in page
     text = render_report(read_log(log_path), run_info={"status": "diverged", "reason": "altitude",
@@ -161,6 +163,7 @@ def test_status_is_completed_or_taken_from_run_info(log_path, page):
     assert "s-bad'>diverged (altitude — below 0 ft)</span>" in text
 
 
+@pytest.mark.slow
 def test_write_report_writes_the_page(log_path, tmp_path):
     log = read_log(log_path)
     metrics = run_metrics(log)
@@ -185,6 +188,7 @@ def test_marked_spans_add_up_to_the_metric_durations(log_path):
         assert len(trace.false_spans_s) == metrics[trace.axis]["false_cue_count"]
 
 
+@pytest.mark.slow
 def test_truncated_log_renders_with_warning(log_path, tmp_path):
     whole = _write_log(tmp_path / "small-chunks.mcap",
                        config=RecordConfig(chunk_size_bytes=4096, flush_interval_s=0.25)).read_bytes()
@@ -211,11 +215,13 @@ def test_log_without_perception_names_the_missing_topic(tmp_path):
     assert not (tmp_path / "r.html").exists()
 
 
+@pytest.mark.slow
 def test_log_without_context_topics_skips_the_context_plot(tmp_path):
     log = read_log(_write_log(tmp_path / "noctx.mcap", skip=(AircraftMotion.TOPIC,)))
     assert len(IMG.findall(render_report(log))) == 5
 
 
+@pytest.mark.slow
 def test_rendering_leaves_matplotlib_global_state_alone(log_path):
     before = dict(matplotlib.rcParams)
     backend = matplotlib.get_backend()

@@ -119,6 +119,7 @@ def test_grid_step_rounding_and_integer_points(tmp_path):
     assert [s.seed for s in plan.specs] == [1, 3, 5]
 
 
+@pytest.mark.slow
 def test_random_samples_are_seeded_per_key(tmp_path):
     random = """
         [[parameters]]

@@ -13,8 +13,8 @@ from scipy.signal import freqs
 
 from pilsim.scenario.cueing import CueingConfig
 from pilsim.scenario.tuning import EnvelopeCheckConfig
-from pilsim.tuning.load import load_tuning
 from pilsim.tuning import cueing_toml, optimise, run_tuning
+from pilsim.tuning.load import load_tuning
 from tests.conftest import EXPERIMENTS, write_measured_df
 
 
@@ -29,6 +29,7 @@ def paper_example():
     return run_tuning(_without_envelope(load_tuning(EXPERIMENTS / "tune-sway.toml")))
 
 
+@pytest.mark.slow
 def test_nominal_filter_misses_and_tuned_filter_meets_the_paper_mask(paper_example):
     start = paper_example.start_evaluations["sway"][0]
     tuned = paper_example.optimisation.evaluations["sway"][0]
@@ -70,6 +71,7 @@ def test_tuned_filter_meets_the_mask_by_an_independent_computation(paper_example
     assert np.abs(phase).max() <= 45.0, np.abs(phase).max()
 
 
+@pytest.mark.slow
 def test_same_seed_same_result(paper_example):
     again = optimise(paper_example.problem)
     raw = paper_example.optimisation.values
@@ -125,6 +127,7 @@ def test_cannot_meet_reports_the_best_result_and_the_remaining_violation(tmp_pat
     assert budget["platform_phase_loss_deg"] > 90.0 and not budget["reachable_by_phase"]
 
 
+@pytest.mark.slow
 def test_several_channels_at_once_and_an_enumerated_order(tmp_path):
     text = """
     [cueing.heave.highpass]

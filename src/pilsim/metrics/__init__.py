@@ -5,7 +5,7 @@ read back from a log) with the domain packages' own functions; ``metrics.json`` 
 :func:`metrics_schema`.
 """
 
-from pilsim.metrics.run_metrics import (
+from pilsim.metrics.judge import (
     RunRecords,
     column_metrics,
     dumps,

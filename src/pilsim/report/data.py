@@ -22,7 +22,7 @@ from pilsim.perception import (
 from pilsim.perception.schema import AXES, LINEAR_AXES
 from pilsim.platform import RECOMMENDED_MAX_USAGE
 from pilsim.record import LogError, RunLog
-from pilsim.metrics.run_metrics import require_topics
+from pilsim.metrics.judge import require_topics
 from pilsim.scenario.model import Scenario
 from pilsim.signals import AircraftMotion, PilotControls
 from pilsim.cueing.records import CueingOutput

@@ -22,7 +22,7 @@ from pilsim.record import RunLog
 from pilsim.report import plots
 from pilsim.report.data import ReportData, report_data
 from pilsim.report.rules import Grade, worst
-from pilsim.metrics.run_metrics import run_metrics, scenario_of
+from pilsim.metrics.judge import run_metrics, scenario_of
 from pilsim.report.tables import (
     Table,
     actuator_table,

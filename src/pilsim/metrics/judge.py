@@ -1,4 +1,4 @@
-"""Cue-fidelity and platform-envelope metrics of a run, from its records.
+"""Cue-fidelity and platform-envelope metrics of a run, from its records (the judge of a run).
 
 The records come from the run's in-memory columns (:class:`RunRecords.from_columns`, what
 ``pil run`` does when the run ends: nothing is decoded) or from a finished log
