@@ -24,21 +24,17 @@ reset.
 
 from __future__ import annotations
 
-import hashlib
 import os
-import platform
-import sys
 from collections.abc import Callable
-from functools import cache
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from pilsim.kernel_cache import cache_root, source_key
+
 __all__ = ["Kernel", "aot_state", "cache_root", "intrinsic", "jitable", "njit", "numba_module", "source_key",
            "type_key"]
 
-_PACKAGE = Path(__file__).resolve().parent
 _DEFAULT_OPTIONS = {"cache": True, "error_model": "numpy"}
 
 
@@ -55,38 +51,6 @@ class _Registry:
 
 
 _REGISTRY = _Registry()
-
-
-# Subpackages no kernel imports from: their edits keep the compiled kernels (a kernel that starts
-# importing from one of them must take it off this list).
-_NOT_IN_KERNELS = ("cli", "report", "tuning", "ident", "batch", "metrics", "edges", "record")
-
-
-@cache
-def source_key() -> str:
-    """Hash of the kernels' Python source (the package less :data:`_NOT_IN_KERNELS`), numba's,
-    numpy's and Python's versions and the machine."""
-    digest = hashlib.sha256()
-    for path in sorted(_PACKAGE.rglob("*.py")):
-        if path.relative_to(_PACKAGE).parts[0] in _NOT_IN_KERNELS:
-            continue
-        digest.update(str(path.relative_to(_PACKAGE)).encode())
-        digest.update(path.read_bytes())
-    from importlib.metadata import PackageNotFoundError, version
-
-    for name in ("numba", "numpy", "llvmlite"):
-        try:
-            digest.update(f"{name}={version(name)}".encode())
-        except PackageNotFoundError:
-            digest.update(f"{name}=none".encode())
-    digest.update(f"{sys.version}|{platform.machine()}|{platform.system()}".encode())
-    return digest.hexdigest()[:16]
-
-
-def cache_root() -> Path:
-    """``$PILSIM_CACHE_DIR``, else ``~/.cache/pilsim``: compiled kernels of this user."""
-    configured = os.environ.get("PILSIM_CACHE_DIR")
-    return Path(configured) if configured else Path.home() / ".cache" / "pilsim"
 
 
 def numba_module():

@@ -36,7 +36,7 @@ print(json.dumps({"status": result.status.value, "sha": hashlib.sha256(stream.ge
 def test_aot_run_matches_the_jit_and_never_imports_numba(tmp_path):
     env = dict(os.environ, PILSIM_CACHE_DIR=str(tmp_path / "cache"), PILSIM_AOT="on")
     # The build's own training runs compile through the JIT cache the suite already filled.
-    build = subprocess.run([sys.executable, "-m", "pilsim.aot"], env=env, capture_output=True, text=True, timeout=1200)
+    build = subprocess.run([sys.executable, "-m", "pilsim.aot_build"], env=env, capture_output=True, text=True, timeout=1200)
     assert build.returncode == 0, build.stderr[-2000:]
     folder = Path(build.stdout.strip().splitlines()[-1])
     assert (folder / "table.json").is_file() and folder.is_relative_to(tmp_path)

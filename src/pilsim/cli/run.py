@@ -22,7 +22,8 @@ def compile_kernels() -> None:
 @click.command("compile")
 def compile_command() -> None:
     """Build the frame kernels ahead of time for this machine (pil run does it when needed)."""
-    from pilsim.aot import aot_dir, build
+    from pilsim.aot import aot_dir
+    from pilsim.aot_build import build
 
     click.echo(f"compiling the frame kernels into {aot_dir()} ...", err=True)
     click.echo(build())
