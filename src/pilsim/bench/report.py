@@ -46,7 +46,7 @@ def realtime(scenario: Scenario, path: Path, *, seconds: float) -> dict[str, Any
             **(result.pacing or {})}
 
 
-def batch_throughput(path: Path, out_root: Path, *, runs: int = 8, duration_s: float = 10.0) -> dict[str, Any]:
+def batch_throughput(path: Path, out_root: Path, *, runs: int = 16, duration_s: float = 20.0) -> dict[str, Any]:
     """(d) Runs per minute of a small sweep (``runs`` repeats of ``path``) with 1 and 2 workers."""
     from pilsim.batch.expand import expand_sweep
     from pilsim.batch.local_backend import ProcessPoolBackend
