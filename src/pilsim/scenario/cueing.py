@@ -119,8 +119,8 @@ class HighPassConfig(ConfigModel):
                 f"order {order} needs {order} coefficients (a_{order - 1}, ..., a_0), got {len(value)} "
                 "(give coefficients or break_frequency_hz that fit the order)"
             )
-        if not all(math.isfinite(a) and a > 0.0 for a in value):
-            raise ValueError(f"all coefficients must be finite and > 0 for a stable filter, got {value}")
+        if not all(a > 0.0 for a in value):
+            raise ValueError(f"all coefficients must be > 0 for a stable filter, got {value}")
         if len(value) == 3 and not value[0] * value[1] > value[2]:
             raise ValueError(
                 f"unstable filter: Hurwitz condition a_2*a_1 > a_0 fails for {value} "

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from enum import Enum
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from pilsim.scenario.base import ConfigModel
 from pilsim.units import DEG_TO_RAD, FT_TO_M, KT_TO_MPS
@@ -105,3 +105,13 @@ class EnvelopeConfig(ConfigModel):
     min_calibrated_airspeed_kt: float = Field(30.0, ge=0.0, description="Lowest calibrated airspeed, kt.")
     max_calibrated_airspeed_kt: float = Field(500.0, gt=0.0, description="Highest calibrated airspeed, kt.")
     max_abs_alpha_deg: float = Field(40.0, gt=0.0, le=90.0, description="Largest |angle of attack|, deg.")
+
+    @model_validator(mode="after")
+    def _airspeed_band(self) -> "EnvelopeConfig":
+        # An empty band would end every run at its first frame as "diverged".
+        if not self.min_calibrated_airspeed_kt < self.max_calibrated_airspeed_kt:
+            raise ValueError(
+                f"min_calibrated_airspeed_kt = {self.min_calibrated_airspeed_kt:g} must be below "
+                f"max_calibrated_airspeed_kt = {self.max_calibrated_airspeed_kt:g}"
+            )
+        return self

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from enum import Enum
 
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationInfo, field_validator, model_validator
 
-from pilsim.scenario.base import ConfigModel
+from pilsim.scenario.base import ConfigModel, FolderName
 from pilsim.scenario.cueing import CueingConfig
 from pilsim.scenario.platform import PlatformConfig
 
@@ -140,7 +140,7 @@ class DelaysConfig(ConfigModel):
 class IdentifyConfig(ConfigModel):
     """A ``pil identify`` file: the motion system model and the tests to run on it."""
 
-    name: str = Field("identify", min_length=1, description="Name; defaults to the file's stem.")
+    name: FolderName = Field("identify", description="Name (of the output folder); defaults to the file's stem.")
     rate_hz: float = Field(120.0, ge=10.0, le=2000.0, description="Rate of the simulated or recorded data, Hz.")
     seed: int = Field(0, ge=0, description="Seed of the sensor noise.")
     correct_command_delay: bool = Field(
@@ -156,3 +156,19 @@ class IdentifyConfig(ConfigModel):
     source: SourceConfig = Field(default_factory=SourceConfig)
     fit: FitConfig = Field(default_factory=FitConfig)
     delays: DelaysConfig = Field(default_factory=DelaysConfig)
+
+    @field_validator("excitation")
+    @classmethod
+    def _below_nyquist(cls, excitation: ExcitationConfig, info: ValidationInfo) -> ExcitationConfig:
+        # Data at rate_hz cannot hold a harmonic at or above half of it: it would alias.
+        rate_hz = info.data.get("rate_hz")
+        if rate_hz is None:
+            return excitation  # rate_hz failed; its own error names it
+        for i, k in enumerate(excitation.harmonics):
+            f_hz = k * excitation.window_rate_hz / excitation.window_samples
+            if f_hz >= 0.5 * rate_hz:
+                raise ValueError(
+                    f"harmonics[{i}] = {k} is {f_hz:.4g} Hz, not below the Nyquist frequency "
+                    f"{0.5 * rate_hz:g} Hz of rate_hz = {rate_hz:g} Hz"
+                )
+        return excitation

@@ -14,7 +14,9 @@ from typing import Any, TypeVar
 from pydantic import BaseModel, ValidationError
 
 from pilsim.errors import ConfigError
+from pilsim.scenario.messages import format_validation_error
 from pilsim.scenario.model import Scenario
+from pilsim.scenario.tree import MAX_DEPTH, bracket_overflow_key, find_problem
 
 ModelT = TypeVar("ModelT", bound=BaseModel)
 
@@ -44,6 +46,11 @@ def read_toml(path: Path) -> dict[str, Any]:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: TOML syntax error: {exc}") from None
+    except RecursionError:
+        # tomllib parses arrays and inline tables recursively: hundreds of levels exhaust the stack.
+        key = bracket_overflow_key(text)
+        where = f"{key}: " if key else ""
+        raise ConfigError(f"{path}: {where}arrays or inline tables nested deeper than {MAX_DEPTH} levels") from None
 
 
 def validate_model(model: type[ModelT], data: dict[str, Any], *, source: str) -> ModelT:
@@ -62,10 +69,9 @@ def validate_model(model: type[ModelT], data: dict[str, Any], *, source: str) ->
     -------
     model instance
     """
-    bad = _find_unsupported(data, "")
-    if bad is not None:
-        key, value = bad
-        raise ConfigError(f"{source}: {key}: unsupported TOML value {value!r} ({type(value).__name__})")
+    problem = find_problem(data)
+    if problem is not None:
+        raise ConfigError(f"{source}: {problem}")
     payload = json.dumps(data)
     try:
         return model.model_validate_json(payload)
@@ -95,69 +101,3 @@ def load_scenario(path: str | Path) -> Scenario:
     data = read_toml(path)
     data.setdefault("name", path.stem)
     return validate_model(Scenario, data, source=str(path))
-
-
-def _find_unsupported(node: Any, key: str) -> tuple[str, Any] | None:
-    # TOML dates and times have no place in a configuration; find the first with its key.
-    if isinstance(node, dict):
-        for name, value in node.items():
-            found = _find_unsupported(value, f"{key}.{name}" if key else str(name))
-            if found:
-                return found
-    elif isinstance(node, list):
-        for index, value in enumerate(node):
-            found = _find_unsupported(value, f"{key}[{index}]")
-            if found:
-                return found
-    elif not isinstance(node, (str, int, float, bool)):
-        return key, node
-    return None
-
-
-def format_validation_error(exc: ValidationError, data: dict[str, Any]) -> str:
-    """Turn the first error of a pydantic ``ValidationError`` into ``key: problem``.
-
-    Union tags that pydantic puts in the location (``pilot.inputs[0].doublet.amplitude``) are
-    dropped so that the key is the one the user wrote.
-    """
-    error = exc.errors()[0]
-    key = _dotted_key(error["loc"], data)
-    message = error["msg"]
-    if message.startswith("Value error, "):
-        message = message[len("Value error, "):]
-    if error["type"] == "extra_forbidden":
-        message = "unknown key"
-    elif error["type"] in ("union_tag_invalid", "union_tag_not_found"):
-        field = error["ctx"]["discriminator"].strip("'")
-        field = "kind" if field.endswith("()") else field
-        key = f"{key}.{field}" if key else field
-        if error["type"] == "union_tag_not_found":
-            message = "required key is missing"
-        else:
-            message = f"unknown value {error['ctx']['tag']!r} (expected one of {error['ctx']['expected_tags']})"
-    elif error["type"] == "missing":
-        message = "required key is missing"
-    elif "input" in error and error["type"] != "value_error":
-        message = f"{message} (got {error['input']!r})"
-    more = len(exc.errors()) - 1
-    suffix = f" (and {more} more problem{'s' if more > 1 else ''})" if more else ""
-    return f"{key or '<top level>'}: {message}{suffix}"
-
-
-def _dotted_key(loc: tuple, data: Any) -> str:
-    parts: list[str] = []
-    node = data
-    last = len(loc) - 1
-    for index, item in enumerate(loc):
-        if isinstance(item, int):
-            parts.append(f"[{item}]")
-            node = node[item] if isinstance(node, list) and item < len(node) else None
-            continue
-        if item == "[key]":
-            continue  # pydantic marks a bad dict key this way; the key itself is already named
-        if isinstance(node, dict) and item not in node and (index < last or item in node.values()):
-            continue  # a union tag pydantic adds to the location, not a key the user wrote
-        parts.append(("." if parts else "") + str(item))
-        node = node.get(item) if isinstance(node, dict) else None
-    return "".join(parts)
-

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
-from pydantic import Field
+import json
 
-from pilsim.scenario.base import ConfigModel
+from pydantic import Field, ValidationError
+
+from pilsim.errors import ConfigError
+from pilsim.scenario.base import ConfigModel, FolderName
 from pilsim.scenario.cueing import CueingConfig
 from pilsim.scenario.disturbance import DisturbanceConfig
 from pilsim.scenario.flight import (
@@ -14,6 +17,7 @@ from pilsim.scenario.flight import (
     SimulationConfig,
     TrimConfig,
 )
+from pilsim.scenario.messages import format_validation_error
 from pilsim.scenario.perception import PerceptionConfig
 from pilsim.scenario.platform import PlatformConfig
 from pilsim.scenario.pilot import PilotConfig, ScriptedPilotConfig
@@ -26,7 +30,7 @@ class Scenario(ConfigModel):
     Each attribute is one TOML table; see the attribute's class for its keys.
     """
 
-    name: str = Field("scenario", min_length=1, description="Run name; defaults to the file's stem.")
+    name: FolderName = Field("scenario", description="Run name (the output folder's); defaults to the file's stem.")
     description: str = Field("", description="Free text, kept in the log.")
     aircraft: AircraftConfig = AircraftConfig()
     initial: InitialConditions = InitialConditions()
@@ -41,8 +45,21 @@ class Scenario(ConfigModel):
     record: RecordConfig = RecordConfig()
 
     def with_simulation(self, **changes: object) -> "Scenario":
-        """The same scenario with ``[simulation]`` keys changed (e.g. ``duration_s``)."""
-        return self.model_copy(update={"simulation": self.simulation.model_copy(update=changes)})
+        """The same scenario with ``[simulation]`` keys changed (e.g. ``duration_s``), validated.
+
+        Raises
+        ------
+        ConfigError
+            ``simulation.KEY: problem`` for a value the ``[simulation]`` table refuses (NaN, inf,
+            out of range, unknown key), exactly as if it had been written into the file.
+        """
+        data = self.simulation.model_dump(mode="json") | changes
+        try:
+            # Through JSON, as a file's tables are, so strictness and ranges are the file's.
+            simulation = SimulationConfig.model_validate_json(json.dumps(data))
+        except ValidationError as exc:
+            raise ConfigError(f"simulation.{format_validation_error(exc, data)}") from None
+        return self.model_copy(update={"simulation": simulation})
 
     def resolved(self) -> dict:
         """Return the fully resolved configuration as JSON-compatible data.

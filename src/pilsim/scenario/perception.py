@@ -61,27 +61,27 @@ class ThresholdsConfig(ConfigModel):
     """
 
     surge_g: float = Field(
-        0.01, gt=0.0, allow_inf_nan=False,
+        0.01, gt=0.0,
         description="Perceived specific-force change threshold along body x, in g (9.80665 m/s²).",
     )
     sway_g: float = Field(
-        0.01, gt=0.0, allow_inf_nan=False,
+        0.01, gt=0.0,
         description="Perceived specific-force change threshold along body y, in g (9.80665 m/s²).",
     )
     heave_g: float = Field(
-        0.01, gt=0.0, allow_inf_nan=False,
+        0.01, gt=0.0,
         description="Perceived specific-force change threshold along body z, in g (9.80665 m/s²).",
     )
     roll_degps: float = Field(
-        3.0, gt=0.0, allow_inf_nan=False,
+        3.0, gt=0.0,
         description="Perceived roll-rate threshold, in deg/s.",
     )
     pitch_degps: float = Field(
-        2.5, gt=0.0, allow_inf_nan=False,
+        2.5, gt=0.0,
         description="Perceived pitch-rate threshold, in deg/s.",
     )
     yaw_degps: float = Field(
-        1.0, gt=0.0, allow_inf_nan=False,
+        1.0, gt=0.0,
         description="Perceived yaw-rate threshold, in deg/s.",
     )
 
@@ -122,7 +122,7 @@ class PerceptionConfig(ConfigModel):
     # default reproduces its quoted values; factors below 1 would claim a more sensitive pilot
     # than the laboratory values and are rejected (lower the thresholds themselves instead).
     multiple_stimuli_factor: float = Field(
-        1.0, ge=1.0, allow_inf_nan=False,
+        1.0, ge=1.0,
         description=(
             "Dimensionless factor (>= 1) multiplying every threshold to account for "
             "simultaneous linear, rotary, visual and aural stimuli."
@@ -131,11 +131,11 @@ class PerceptionConfig(ConfigModel):
     # The vestibular dynamics already smooth short spikes before the threshold is applied, so
     # by default every sample counts; a positive value drops shorter events.
     min_cue_duration_s: float = Field(
-        0.0, ge=0.0, allow_inf_nan=False,
+        0.0, ge=0.0,
         description="False or missing cue events shorter than this (s) are not counted.",
     )
     max_lag_s: float = Field(
-        1.0, gt=0.0, allow_inf_nan=False,
+        1.0, gt=0.0,
         description="Largest simulator lag or lead searched by the cross-correlation (s).",
     )
 

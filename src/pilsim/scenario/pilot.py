@@ -7,10 +7,11 @@ then clipped to 0..1.
 
 from __future__ import annotations
 
+import ipaddress
 from enum import Enum
 from typing import Annotated, Literal, Union
 
-from pydantic import Discriminator, Field, Tag, model_validator
+from pydantic import Discriminator, Field, Tag, field_validator, model_validator
 
 from pilsim.scenario.base import ConfigModel
 
@@ -246,12 +247,47 @@ class ReplayPilotConfig(_JoystickConfig):
 
 
 class LivePilotConfig(_JoystickConfig):
-    """``[pilot]`` with ``kind = "live"``: MAVLink MANUAL_CONTROL over UDP (``--realtime`` runs)."""
+    """``[pilot]`` with ``kind = "live"``: MAVLink MANUAL_CONTROL over UDP (``--realtime`` runs).
+
+    A flood cannot stall the loop: each frame reads at most ``max_datagrams_per_frame``
+    datagrams, drops longer ones than ``max_datagram_bytes`` unparsed, and (optionally) drops
+    those of senders not in ``allowed_senders`` and packets not signed with the key in
+    ``signing_key_file`` (MAVLink 2 signing); every drop is counted in the log.
+    """
 
     kind: Literal["live"]
     host: str = Field("127.0.0.1", min_length=1, description="Address to listen on (loopback by default).")
     port: int = Field(14550, ge=1, le=65535, description="UDP port.")
     timeout_s: float = Field(0.5, gt=0.0, le=60.0, description="Silence after which the controls fall back to neutral, s.")
+    max_datagrams_per_frame: int = Field(
+        8, ge=1, le=1024,
+        description="Datagrams read per frame at most; the rest wait for the next frame (a joystick at 250 Hz "
+        "sends about 2 per frame at 120 Hz).",
+    )
+    max_datagram_bytes: int = Field(
+        280, ge=12, le=65507,
+        description="Longer datagrams are dropped without parsing, bytes (a MAVLink 2 packet is at most 280).",
+    )
+    allowed_senders: tuple[str, ...] | None = Field(
+        None, min_length=1,
+        description="Sender addresses or networks (\"192.168.1.20\", \"10.0.0.0/24\") whose datagrams count; "
+        "none: any sender.",
+    )
+    signing_key_file: str | None = Field(
+        None, min_length=1,
+        description="File with the 32-byte MAVLink 2 signing key as 64 hex digits, relative to the scenario file; "
+        "when given, only packets signed with it count (the key itself never goes into the log).",
+    )
+
+    @field_validator("allowed_senders")
+    @classmethod
+    def _networks(cls, value: tuple[str, ...] | None) -> tuple[str, ...] | None:
+        for i, text in enumerate(value or ()):
+            try:
+                ipaddress.ip_network(text, strict=False)
+            except ValueError:
+                raise ValueError(f"[{i}] = {text!r} is not an IP address or network") from None
+        return value
 
 
 def _pilot_kind(value: object) -> str:

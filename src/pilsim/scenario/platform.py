@@ -180,8 +180,6 @@ class JointGeometryConfig(_StrokeConfig):
             pairs = coincident_joint_pairs(joints)
             if pairs:
                 raise ValueError(f"{name}: joints {pairs} coincide")
-            if not np.all(np.isfinite(joints)):
-                raise ValueError(f"{name}: coordinates must be finite")
         if np.any(base[:, 2] <= 0.0):
             raise ValueError("base_joints_m: z must be positive (base below the platform, z down)")
         centroid = upper.mean(axis=0)

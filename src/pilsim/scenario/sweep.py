@@ -54,7 +54,7 @@ from typing import Any
 from pydantic import Field, model_validator
 
 from pilsim.errors import ConfigError
-from pilsim.scenario.base import ConfigModel
+from pilsim.scenario.base import ConfigModel, FolderName
 from pilsim.scenario.load import read_toml, validate_model
 
 # A dotted scenario key: TOML bare keys joined by dots (no array indices).
@@ -98,15 +98,15 @@ class SweepParameter(ConfigModel):
 
     key: str = Field(pattern=_KEY_PATTERN, description="Dotted scenario key, e.g. cueing.sway.scale.")
     values: tuple[Any, ...] | None = Field(None, min_length=1, description="Explicit values.")
-    start: int | float | None = Field(None, allow_inf_nan=False, description="Grid: first point.")
-    stop: int | float | None = Field(None, allow_inf_nan=False, description="Grid: last point (included).")
+    start: int | float | None = Field(None, description="Grid: first point.")
+    stop: int | float | None = Field(None, description="Grid: last point (included).")
     num: int | None = Field(None, ge=1, le=_MAX_RUNS, description="Grid: number of points.")
-    step: int | float | None = Field(None, gt=0, allow_inf_nan=False, description="Grid: spacing (instead of num).")
+    step: int | float | None = Field(None, gt=0, description="Grid: spacing (instead of num).")
     distribution: Distribution | None = Field(None, description="Random: uniform or normal.")
-    low: float | None = Field(None, allow_inf_nan=False, description="Uniform: lower bound.")
-    high: float | None = Field(None, allow_inf_nan=False, description="Uniform: upper bound (excluded).")
-    mean: float | None = Field(None, allow_inf_nan=False, description="Normal: mean.")
-    std: float | None = Field(None, ge=0.0, allow_inf_nan=False, description="Normal: standard deviation.")
+    low: float | None = Field(None, description="Uniform: lower bound.")
+    high: float | None = Field(None, description="Uniform: upper bound (excluded).")
+    mean: float | None = Field(None, description="Normal: mean.")
+    std: float | None = Field(None, ge=0.0, description="Normal: standard deviation.")
     count: int | None = Field(None, ge=1, le=_MAX_RUNS, description="Random: number of samples.")
 
     @property
@@ -155,7 +155,7 @@ def _require(parameter: SweepParameter, keys: tuple[str, ...], what: str) -> Non
 class Sweep(ConfigModel):
     """A whole sweep file (module docstring)."""
 
-    name: str = Field("sweep", min_length=1, description="Batch name; defaults to the file's stem.")
+    name: FolderName = Field("sweep", description="Batch name (its folder's); defaults to the file's stem.")
     description: str = Field("", description="Free text.")
     base: str = Field(min_length=1, description="Base scenario TOML, relative to the sweep file.")
     combine: Combine = Field(Combine.GRID, description="grid or zip.")

@@ -62,7 +62,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from pilsim.scenario.base import ConfigModel
+from pilsim.scenario.base import ConfigModel, FolderName
 from pilsim.scenario.cueing import CueingConfig, HighPassConfig
 from pilsim.scenario.platform import PlatformConfig
 
@@ -125,6 +125,18 @@ def _check_window_rate(rate_hz: float) -> float:
     return rate_hz
 
 
+def _check_harmonics_below_nyquist(harmonics: tuple[int, ...], rate_hz: float, *, key: str = "harmonics") -> None:
+    # A harmonic at or above half the sample rate aliases onto a lower frequency: its DF would be
+    # the DF of another frequency, reported under the wrong one.
+    for i, k in enumerate(harmonics):
+        f_hz = k * 60.0 / 1024.0
+        if f_hz >= 0.5 * rate_hz:
+            raise ValueError(
+                f"{key}[{i}] = {k} is {f_hz:.4g} Hz, not below the Nyquist frequency {0.5 * rate_hz:g} Hz "
+                f"of the {rate_hz:g} Hz sample rate"
+            )
+
+
 class ModelDFConfig(ConfigModel):
     """Platform DF identified on the ``[platform]`` model (paper §3.1.1, FIG 9b, FIG 11).
 
@@ -150,6 +162,7 @@ class ModelDFConfig(ConfigModel):
     @model_validator(mode="after")
     def _rate(self) -> ModelDFConfig:
         _check_window_rate(self.sample_rate_hz)
+        _check_harmonics_below_nyquist(self.harmonics, self.sample_rate_hz)
         return self
 
 
@@ -196,6 +209,7 @@ class VerifyConfig(ConfigModel):
     @model_validator(mode="after")
     def _rate(self) -> VerifyConfig:
         _check_window_rate(self.sample_rate_hz)
+        _check_harmonics_below_nyquist(self.harmonics, self.sample_rate_hz)
         return self
 
 
@@ -253,8 +267,6 @@ class FreeConfig(ConfigModel):
 
     @model_validator(mode="after")
     def _ordered(self) -> FreeConfig:
-        if not (math.isfinite(self.low) and math.isfinite(self.high)):
-            raise ValueError("bounds must be finite")
         if not self.low < self.high:
             raise ValueError(f"empty range: low = {self.low} must be below high = {self.high}")
         return self
@@ -323,7 +335,8 @@ class EnvelopeCheckConfig(ConfigModel):
     max_usage: float = Field(0.7, gt=0.0, le=1.0, description="Largest allowed usage of any capability, 1.")
     scenarios: tuple[str, ...] = Field((), description="Scenario TOML files (relative to this file), run headless.")
     duration_s: float | None = Field(
-        20.0, gt=0.0, description="Shortened duration of each scenario run, s (omit for the scenario's own)."
+        20.0, gt=0.0, le=86400.0,
+        description="Shortened duration of each scenario run, s (omit for the scenario's own)."
     )
     excitations: tuple[ExcitationCheckConfig, ...] = Field((), description="Offline AGARD excitations.")
     sample_rate_hz: float = Field(120.0, gt=0.0, description="Rate of the offline excitation runs, Hz.")
@@ -336,13 +349,16 @@ class EnvelopeCheckConfig(ConfigModel):
     def _rate(self) -> EnvelopeCheckConfig:
         if self.excitations:
             _check_window_rate(self.sample_rate_hz)
+        for i, excitation in enumerate(self.excitations):
+            _check_harmonics_below_nyquist(excitation.harmonics, self.sample_rate_hz,
+                                           key=f"excitations[{i}].harmonics")
         return self
 
 
 class TuningConfig(ConfigModel):
     """A tuning file (see the module docstring)."""
 
-    name: str = Field("tune", min_length=1, description="Name of the tuning; defaults to the file's stem.")
+    name: FolderName = Field("tune", description="Name of the tuning (of its output folder); defaults to the file's stem.")
     description: str = Field("", description="Free text.")
     cueing_from: str | None = Field(
         None, min_length=1, description="Scenario TOML whose [cueing] is the start (relative to this file)."
@@ -434,11 +450,24 @@ class OmctSettings(ConfigModel):
     )
     remove_command_delay: bool = Field(False, description="Correct the phase for τ1 (model platform only).")
 
+    @model_validator(mode="after")
+    def _below_nyquist(self) -> OmctSettings:
+        # The Nyquist angular frequency is pi times the sample rate; at or above it the test
+        # sinusoid aliases and the result belongs to another frequency.
+        nyquist_radps = math.pi * self.sample_rate_hz
+        for i, omega in enumerate(self.frequencies_radps):
+            if omega >= nyquist_radps:
+                raise ValueError(
+                    f"frequencies_radps[{i}] = {omega:g} rad/s is not below the Nyquist frequency "
+                    f"{nyquist_radps:.4g} rad/s of sample_rate_hz = {self.sample_rate_hz:g} Hz"
+                )
+        return self
+
 
 class OmctConfig(ConfigModel):
     """An OMCT file: starting cueing, platform and ``[omct]`` settings."""
 
-    name: str = Field("omct", min_length=1, description="Name; defaults to the file's stem.")
+    name: FolderName = Field("omct", description="Name (of the output folder); defaults to the file's stem.")
     description: str = Field("", description="Free text.")
     cueing_from: str | None = Field(None, min_length=1, description="Scenario TOML whose [cueing] is used.")
     cueing: CueingConfig | None = Field(None, description="[cueing] table (default: the defaults).")

@@ -102,24 +102,24 @@ class GeneratorConfig(ConfigModel):
     flight condition).
     """
 
-    mass_kg: float = Field(300000.0, gt=0.0, allow_inf_nan=False, description="Generator mass, kg.")
-    span_m: float = Field(64.4, gt=0.0, allow_inf_nan=False, description="Generator wing span, m.")
+    mass_kg: float = Field(300000.0, gt=0.0, description="Generator mass, kg.")
+    span_m: float = Field(64.4, gt=0.0, description="Generator wing span, m.")
     calibrated_airspeed_kt: float | None = Field(
-        None, gt=0.0, le=600.0, allow_inf_nan=False,
+        None, gt=0.0, le=600.0,
         description="Generator calibrated airspeed, kt (converted with the ISA at altitude_ft). "
         "Default 250 when true_airspeed_mps is not given.",
     )
     true_airspeed_mps: float | None = Field(
-        None, gt=0.0, le=400.0, allow_inf_nan=False,
+        None, gt=0.0, le=400.0,
         description="Generator true airspeed, m/s (instead of calibrated_airspeed_kt).",
     )
     altitude_ft: float | None = Field(
-        None, ge=-2000.0, le=65000.0, allow_inf_nan=False,
+        None, ge=-2000.0, le=65000.0,
         description="Generator altitude for the ISA density, ft. Default 10000 when "
         "air_density_kgpm3 is not given.",
     )
     air_density_kgpm3: float | None = Field(
-        None, gt=0.0, le=2.0, allow_inf_nan=False,
+        None, gt=0.0, le=2.0,
         description="Air density at the generator, kg/m^3 (instead of altitude_ft).",
     )
 
@@ -179,29 +179,29 @@ class VortexConfig(ConfigModel):
         VortexProfile.BURNHAM_HALLOCK, description="Tangential velocity profile: burnham_hallock or lamb_oseen."
     )
     core_radius_span_fraction: float | None = Field(
-        None, gt=0.0, allow_inf_nan=False,
+        None, gt=0.0,
         description="Core radius as a fraction of the generator span, 1. Default 0.04 "
         "(measured 0.03-0.05, AIAA 2014-0927) when core_radius_m is not given.",
     )
     core_radius_m: float | None = Field(
-        None, gt=0.0, allow_inf_nan=False, description="Core radius, m (instead of core_radius_span_fraction)."
+        None, gt=0.0, description="Core radius, m (instead of core_radius_span_fraction)."
     )
     decay: DecayModel = Field(DecayModel.TWO_PHASE, description="Circulation decay with age: none or two_phase.")
     eddy_dissipation_rate_m2ps3: float = Field(
-        1e-4, ge=0.0, allow_inf_nan=False,
+        1e-4, ge=0.0,
         description="Eddy dissipation rate of the ambient turbulence, m^2/s^3; sets the onset of "
         "rapid decay (two_phase). 1e-4 is light turbulence (estimate); 0 means no rapid decay.",
     )
     decay_onset_age_s: float | None = Field(
-        None, gt=0.0, allow_inf_nan=False,
+        None, gt=0.0,
         description="Vortex age at the onset of rapid decay, s; default from the eddy dissipation rate.",
     )
     diffusion_decay_rate_per_t0: float = Field(
-        0.05, ge=0.0, le=10.0, allow_inf_nan=False,
+        0.05, ge=0.0, le=10.0,
         description="Exponential circulation decay rate before the onset, per t0 = b0/w0 (estimate).",
     )
     rapid_decay_rate_per_t0: float = Field(
-        1.0, gt=0.0, le=100.0, allow_inf_nan=False,
+        1.0, gt=0.0, le=100.0,
         description="Exponential circulation decay rate after the onset, per t0 = b0/w0 (estimate).",
     )
 
@@ -234,29 +234,29 @@ class EncounterConfig(ConfigModel):
     """``[disturbance.wake.encounter]``: where and when the follower meets the pair (module docstring)."""
 
     angle_deg: float = Field(
-        10.0, ge=-180.0, le=180.0, allow_inf_nan=False,
+        10.0, ge=-180.0, le=180.0,
         description="Angle from the follower's initial track to the vortex axis (generator's "
         "flight direction), deg, clockwise seen from above; 0 = generator ahead on the same track.",
     )
     lateral_offset_m: float = Field(
-        0.0, allow_inf_nan=False,
+        0.0,
         description="Pair centre to the generator's right of the reference point, m, at the reference time.",
     )
     height_offset_m: float = Field(
-        0.0, allow_inf_nan=False,
+        0.0,
         description="Pair centre above the follower's initial track, m, at the reference time.",
     )
     crossing_time_s: float | None = Field(
-        None, ge=0.0, allow_inf_nan=False,
+        None, ge=0.0,
         description="Time from the first frame to the reference point at the initial ground speed, s. "
         "Default 10 when crossing_distance_m is not given.",
     )
     crossing_distance_m: float | None = Field(
-        None, ge=0.0, allow_inf_nan=False,
+        None, ge=0.0,
         description="Along-track distance from the initial position to the reference point, m.",
     )
     age_s: float = Field(
-        30.0, ge=0.0, le=3600.0, allow_inf_nan=False,
+        30.0, ge=0.0, le=3600.0,
         description="Vortex age at the reference time, s (the wake exists from age 0 on).",
     )
 
@@ -303,17 +303,17 @@ class FollowerConfig(ConfigModel):
         "JSBSim aircraft's <metrics> at run time (spans of tail and fin scaled to keep their aspect "
         "ratios); the values below are then used only for what JSBSim does not give.",
     )
-    span_m: float = Field(34.32, gt=0.0, allow_inf_nan=False, description="Wing span, m.")
-    wing_area_m2: float = Field(124.6, gt=0.0, allow_inf_nan=False, description="Wing reference area, m^2.")
+    span_m: float = Field(34.32, gt=0.0, description="Wing span, m.")
+    wing_area_m2: float = Field(124.6, gt=0.0, description="Wing reference area, m^2.")
     wing_taper_ratio: float = Field(0.2, gt=0.0, le=1.0, description="Wing tip chord / root chord, 1.")
     wing_sweep_deg: float = Field(25.0, ge=0.0, lt=70.0, description="Wing quarter-chord sweep, deg.")
     wing_lift_slope_per_rad: float = Field(5.0, gt=0.0, le=8.0, description="Wing lift-curve slope, 1/rad.")
-    wing_x_m: float = Field(0.0, allow_inf_nan=False, description="Wing aerodynamic centre ahead of the CG, m.")
-    wing_z_m: float = Field(0.8, allow_inf_nan=False, description="Wing plane below the CG, m.")
+    wing_x_m: float = Field(0.0, description="Wing aerodynamic centre ahead of the CG, m.")
+    wing_z_m: float = Field(0.8, description="Wing plane below the CG, m.")
     wing_strips: int = Field(40, ge=2, le=1000, multiple_of=2, description="Strips across the wing span (even).")
 
-    h_tail_span_m: float = Field(14.35, gt=0.0, allow_inf_nan=False, description="Horizontal tail span, m.")
-    h_tail_area_m2: float = Field(32.78, gt=0.0, allow_inf_nan=False, description="Horizontal tail area, m^2.")
+    h_tail_span_m: float = Field(14.35, gt=0.0, description="Horizontal tail span, m.")
+    h_tail_area_m2: float = Field(32.78, gt=0.0, description="Horizontal tail area, m^2.")
     h_tail_taper_ratio: float = Field(0.25, gt=0.0, le=1.0, description="Horizontal tail taper ratio, 1.")
     h_tail_sweep_deg: float = Field(30.0, ge=0.0, lt=70.0, description="Horizontal tail quarter-chord sweep, deg.")
     h_tail_lift_slope_per_rad: float = Field(
@@ -321,17 +321,17 @@ class FollowerConfig(ConfigModel):
         description="Horizontal tail effective lift-curve slope, 1/rad (any downwash or "
         "dynamic-pressure factor included).",
     )
-    h_tail_arm_m: float = Field(17.0, gt=0.0, allow_inf_nan=False, description="Horizontal tail aerodynamic centre aft of the CG, m.")
-    h_tail_z_m: float = Field(-1.0, allow_inf_nan=False, description="Horizontal tail plane below the CG (negative: above), m.")
+    h_tail_arm_m: float = Field(17.0, gt=0.0, description="Horizontal tail aerodynamic centre aft of the CG, m.")
+    h_tail_z_m: float = Field(-1.0, description="Horizontal tail plane below the CG (negative: above), m.")
     h_tail_strips: int = Field(20, ge=2, le=1000, multiple_of=2, description="Strips across the tail span (even).")
 
-    fin_height_m: float = Field(7.2, gt=0.0, allow_inf_nan=False, description="Fin span (height from root to tip), m.")
-    fin_area_m2: float = Field(26.44, gt=0.0, allow_inf_nan=False, description="Fin area, m^2.")
+    fin_height_m: float = Field(7.2, gt=0.0, description="Fin span (height from root to tip), m.")
+    fin_area_m2: float = Field(26.44, gt=0.0, description="Fin area, m^2.")
     fin_taper_ratio: float = Field(0.3, gt=0.0, le=1.0, description="Fin tip chord / root chord, 1.")
     fin_sweep_deg: float = Field(35.0, ge=0.0, lt=70.0, description="Fin quarter-chord sweep, deg.")
     fin_lift_slope_per_rad: float = Field(3.3, gt=0.0, le=8.0, description="Fin effective lift-curve slope (side force per sideslip), 1/rad.")
-    fin_arm_m: float = Field(16.0, gt=0.0, allow_inf_nan=False, description="Fin aerodynamic centre aft of the CG, m.")
-    fin_root_z_m: float = Field(-1.9, allow_inf_nan=False, description="Fin root below the CG (negative: above), m.")
+    fin_arm_m: float = Field(16.0, gt=0.0, description="Fin aerodynamic centre aft of the CG, m.")
+    fin_root_z_m: float = Field(-1.9, description="Fin root below the CG (negative: above), m.")
     fin_strips: int = Field(10, ge=1, le=1000, description="Strips along the fin height.")
 
 
@@ -429,14 +429,14 @@ class DiscreteGustConfig(ConfigModel):
     """
 
     axis: GustAxis = Field(GustAxis.BODY_Z, description="body_x, body_y, body_z, north, east or down.")
-    amplitude_mps: float = Field(5.0, allow_inf_nan=False, description="Peak air velocity along the axis, m/s.")
+    amplitude_mps: float = Field(5.0, description="Peak air velocity along the axis, m/s.")
     length_m: float | None = Field(
-        None, gt=0.0, allow_inf_nan=False,
+        None, gt=0.0,
         description="Whole gust length (twice the gust gradient H), m; the duration is this over the "
         "true airspeed when the gust starts. Default 100 when duration_s is not given.",
     )
-    duration_s: float | None = Field(None, gt=0.0, allow_inf_nan=False, description="Whole gust duration, s (instead of length_m).")
-    start_s: float = Field(10.0, ge=0.0, allow_inf_nan=False, description="Simulation time the gust starts, s.")
+    duration_s: float | None = Field(None, gt=0.0, description="Whole gust duration, s (instead of length_m).")
+    start_s: float = Field(10.0, ge=0.0, description="Simulation time the gust starts, s.")
 
     @model_validator(mode="before")
     @classmethod

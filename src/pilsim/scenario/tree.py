@@ -1,0 +1,117 @@
+"""Checks of parsed configuration data as a tree: how deep it nests and what kind of values it holds.
+
+Both walks are iterative, so data nested thousands of levels deep (``a.b.c…`` dotted keys, arrays
+of arrays, inline tables of inline tables) is reported as bad input instead of exhausting the
+interpreter's stack. No configuration of pilsim nests deeper than six levels; :data:`MAX_DEPTH`
+leaves room for that and refuses the rest before anything recursive (JSON encoding, validation)
+sees the data.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["MAX_DEPTH", "TreeProblem", "bracket_overflow_key", "find_problem"]
+
+MAX_DEPTH = 24
+"""Deepest nesting of tables and arrays accepted in a configuration file."""
+
+_KEY_SHOWN = 6
+"""Parts of an over-deep key shown in a message (the rest is elided)."""
+
+
+class TreeProblem(ValueError):
+    """A key whose value cannot be used as configuration data.
+
+    Parameters
+    ----------
+    key : str
+        Dotted key (with ``[i]`` for array items), shortened when very deep.
+    problem : str
+        What is wrong.
+    """
+
+    def __init__(self, key: str, problem: str) -> None:
+        super().__init__(f"{key}: {problem}")
+        self.key = key
+        self.problem = problem
+
+
+def _shown(parts: list[str]) -> str:
+    text = "".join(parts[:_KEY_SHOWN]).lstrip(".")
+    return text + "…" if len(parts) > _KEY_SHOWN else text
+
+
+def find_problem(data: Any) -> TreeProblem | None:
+    """The first over-deep key or unsupported value of parsed data (None: the data is fine).
+
+    Values must be tables, arrays, strings, numbers or booleans; TOML dates and times have no
+    place in a configuration.
+    """
+    stack: list[tuple[Any, list[str]]] = [(data, [])]
+    while stack:
+        node, parts = stack.pop()
+        if len(parts) > MAX_DEPTH:
+            return TreeProblem(_shown(parts), f"nested deeper than {MAX_DEPTH} levels")
+        if isinstance(node, dict):
+            children = [(value, [*parts, f".{name}"]) for name, value in node.items()]
+        elif isinstance(node, list):
+            children = [(value, [*parts, f"[{index}]"]) for index, value in enumerate(node)]
+        elif isinstance(node, (str, int, float, bool)):
+            continue
+        else:
+            return TreeProblem(_shown(parts) or "<top level>",
+                               f"unsupported TOML value {node!r} ({type(node).__name__})")
+        # Reversed, so the first key of a table is looked at first (errors in file order).
+        stack.extend(reversed(children))
+    return None
+
+
+def bracket_overflow_key(text: str) -> str | None:
+    """The key whose value opens more than :data:`MAX_DEPTH` nested arrays or inline tables.
+
+    Used only when the TOML parser itself ran out of stack, to name the key at fault; strings
+    and comments are skipped, so brackets inside them do not count.
+    """
+    table, key, depth = "", "", 0
+    i, n = 0, len(text)
+    line_start = True
+    while i < n:
+        c = text[i]
+        if c in "\"'":
+            quote = text[i:i + 3] if text[i:i + 3] in ('"""', "'''") else c
+            end = i + len(quote)
+            while end < n and not text.startswith(quote, end):
+                end += 2 if (quote[0] == '"' and text[end] == "\\") else 1
+            i = end + len(quote)
+            continue
+        if c == "#":
+            while i < n and text[i] != "\n":
+                i += 1
+            continue
+        if c == "\n":
+            line_start = True
+            i += 1
+            continue
+        if depth == 0 and line_start and c == "[":
+            end = text.find("\n", i)
+            table = text[i:end if end >= 0 else n].strip().strip("[]").strip()
+            key = ""
+            i = n if end < 0 else end
+            continue
+        if depth == 0 and line_start and not c.isspace():
+            end = text.find("=", i)
+            if end < 0:
+                return None
+            key = text[i:end].strip()
+            line_start = False
+            i = end + 1
+            continue
+        if c in "[{":
+            depth += 1
+            if depth > MAX_DEPTH:
+                return ".".join(part for part in (table, key) if part) or None
+        elif c in "]}":
+            depth = max(depth - 1, 0)
+        i += 1
+    return None
