@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 import shutil
 import tempfile
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import jsbsim
@@ -15,7 +17,7 @@ from pilsim.flight import properties as prop
 from pilsim.flight.catalog import AircraftSource, jsbsim_root
 from pilsim.flight.native import NativeJSBSim, attach
 from pilsim.flight.overlay import write_overlay
-from pilsim.flight.quiet import captured_native_output
+from pilsim.quiet import captured_native_output
 from pilsim.flight.state_io import (
     RAW_PROPERTIES,
     AircraftRow,
@@ -42,6 +44,47 @@ _MPS_TO_FPS = 1.0 / FT_TO_M
 
 class FlightSetupError(SetupError):
     """The aircraft could not be set up as the scenario asks (bad input, exit code 2)."""
+
+
+def _load_model(source: AircraftSource, workdir: Path, dt_s: float) -> tuple[jsbsim.FGFDMExec, bool]:
+    """The aircraft's JSBSim model, loaded (with the project's overlay) but not initialised;
+    and whether it has flaps."""
+    overlay = write_overlay(source, workdir)
+    root = jsbsim_root()
+    with captured_native_output() as lines:
+        fdm = jsbsim.FGFDMExec(str(root))
+        fdm.set_debug_level(0)
+        loaded = fdm.load_model_with_paths(
+            source.name, str(overlay.aircraft_dir), str(root / "engine"), str(root / "systems")
+        )
+    if not loaded:
+        raise FlightSetupError("aircraft.name", f"JSBSim could not load {source.xml_path}: {_last(lines)}")
+    fdm.set_dt(dt_s)
+    return fdm, overlay.has_flaps
+
+
+def _check_flaps(initial: InitialConditions, has_flaps: bool, source: AircraftSource) -> None:
+    if initial.flaps_norm > 0.0 and not has_flaps:
+        raise FlightSetupError("initial.flaps_norm", f"aircraft {source.name} has no flaps")
+
+
+@contextmanager
+def inspected_aircraft(source: AircraftSource, initial: InitialConditions, *, dt_s: float) -> Iterator[Callable[[str], float]]:
+    """The aircraft loaded and checked against ``initial`` but not flown (no trim): what
+    ``pil validate`` learns from JSBSim. Yields a reader of the model's properties.
+
+    Raises
+    ------
+    FlightSetupError
+        When the model does not load or lacks flaps the scenario asks for.
+    """
+    workdir = Path(tempfile.mkdtemp(prefix="pilsim-aircraft-"))
+    try:
+        fdm, has_flaps = _load_model(source, workdir, dt_s)
+        _check_flaps(initial, has_flaps, source)
+        yield lambda name: fdm[name]
+    finally:
+        shutil.rmtree(workdir, ignore_errors=True)
 
 
 class JSBSimFlight:
@@ -105,18 +148,7 @@ class JSBSimFlight:
 
     # -- set-up -------------------------------------------------------------------------------
     def _load(self, source: AircraftSource) -> jsbsim.FGFDMExec:
-        overlay = write_overlay(source, self._workdir)
-        self._has_flaps = overlay.has_flaps
-        root = jsbsim_root()
-        with captured_native_output() as lines:
-            fdm = jsbsim.FGFDMExec(str(root))
-            fdm.set_debug_level(0)
-            loaded = fdm.load_model_with_paths(
-                source.name, str(overlay.aircraft_dir), str(root / "engine"), str(root / "systems")
-            )
-        if not loaded:
-            raise FlightSetupError("aircraft.name", f"JSBSim could not load {source.xml_path}: {_last(lines)}")
-        fdm.set_dt(self.dt_s)
+        fdm, self._has_flaps = _load_model(source, self._workdir, self.dt_s)
         return fdm
 
     def _initialise(
@@ -131,8 +163,7 @@ class JSBSimFlight:
         fdm["ic/psi-true-deg"] = initial.heading_deg
         fdm["ic/gamma-deg"] = initial.flight_path_angle_deg
         fdm["ic/vc-kts"] = initial.calibrated_airspeed_kt
-        if initial.flaps_norm > 0.0 and not self._has_flaps:
-            raise FlightSetupError("initial.flaps_norm", f"aircraft {self.source.name} has no flaps")
+        _check_flaps(initial, self._has_flaps, self.source)
         fdm["fcs/flap-cmd-norm"] = initial.flaps_norm
         fdm["fcs/gear-cmd-norm"] = 1.0 if initial.gear_down else 0.0
         wind = disturbance.wind

@@ -1,22 +1,43 @@
-"""Live joystick: MAVLink MANUAL_CONTROL over UDP, read without blocking once per frame."""
+"""Live joystick: MAVLink MANUAL_CONTROL over UDP, read without blocking once per frame.
+
+Whatever arrives on the port, a frame spends a bounded time on it: at most
+``max_datagrams_per_frame`` datagrams are read (the rest wait in the kernel's receive buffer,
+which is kept small, so a flood makes the kernel drop the excess instead of queuing seconds of
+stale input), a datagram longer than ``max_datagram_bytes`` is dropped without being parsed,
+and datagrams from senders outside ``allowed_senders`` or packets without a valid MAVLink 2
+signature are dropped too. Every drop is counted, the kernel's included where it reports them
+(Linux ``SO_RXQ_OVFL``), and logged per frame on ``/pilot/live``.
+"""
 
 from __future__ import annotations
 
+import errno
+import ipaddress
+import socket
+import struct
+import sys
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import ClassVar
 
-import socket
-import time
-from collections.abc import Callable
-
 from pymavlink.dialects.v20 import common as mavlink
 
-from pilsim.fields import quantity
 from pilsim.errors import SetupError
+from pilsim.fields import quantity
 from pilsim.pilot.mapping import INVALID_AXIS, MAVLINK_TYPE, map_axis
+from pilsim.pilot.signing import SignatureCheck
 from pilsim.scenario.pilot import LivePilotConfig
 from pilsim.signals import Controls
 
+# Linux reports the socket's cumulative count of datagrams dropped for a full receive buffer in
+# a control message when this option is on; Python's socket module has no name for it.
+_SO_RXQ_OVFL = getattr(socket, "SO_RXQ_OVFL", 40) if sys.platform.startswith("linux") else None
+_RECEIVE_BUFFER_BYTES = 32768
+"""Receive buffer asked for: with the kernel's bookkeeping, a few frames' budget of datagrams."""
+
+_HOST_ERRORS = (errno.EADDRNOTAVAIL, errno.EAFNOSUPPORT)
+"""Bind errors that the address is at fault for, not the port."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -29,53 +50,94 @@ class LiveInput:
     connected: float = quantity("1", "1 while packets arrive within the timeout, else 0", kind="int")
     packets: float = quantity("count", "Control packets received so far", kind="int")
     malformed: float = quantity("count", "Datagrams that failed to parse so far", kind="int")
+    dropped: float = quantity(
+        "count", "Datagrams dropped so far: too long, from a sender not allowed, not signed with the key, "
+        "or by the kernel for a full receive buffer", kind="int")
+    throttled: float = quantity("count", "Frames that read their whole datagram budget so far", kind="int")
     fallbacks: float = quantity("count", "Times the controls fell back to neutral", kind="int")
 
     @staticmethod
-    def row_of(pilot: LiveMavlinkPilot) -> tuple[float, float, float, float]:
+    def row_of(pilot: LiveMavlinkPilot) -> tuple[float, ...]:
         """The row of a pilot's counters now."""
-        return (1.0 if pilot.connected else 0.0, float(pilot.packets), float(pilot.malformed), float(pilot.fallbacks))
+        return (1.0 if pilot.connected else 0.0, float(pilot.packets), float(pilot.malformed),
+                float(pilot.dropped), float(pilot.throttled), float(pilot.fallbacks))
+
+
+def _bound_socket(config: LivePilotConfig) -> socket.socket:
+    """A non-blocking UDP socket bound to the configured address; a failure names the key at fault."""
+    try:
+        family, kind, proto, _, address = socket.getaddrinfo(
+            config.host, config.port, type=socket.SOCK_DGRAM, flags=socket.AI_PASSIVE)[0]
+    except (socket.gaierror, UnicodeError) as exc:
+        raise SetupError("pilot.host", f"cannot resolve {config.host!r}: {exc}") from None
+    sock = socket.socket(family, kind, proto)
+    try:
+        sock.bind(address)
+    except OSError as exc:
+        sock.close()
+        key = "pilot.host" if exc.errno in _HOST_ERRORS else "pilot.port"
+        raise SetupError(key, f"cannot listen on udp {config.host}:{config.port}: {exc.strerror or exc}") from None
+    sock.setblocking(False)
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, _RECEIVE_BUFFER_BYTES)
+        if _SO_RXQ_OVFL is not None:
+            sock.setsockopt(socket.SOL_SOCKET, _SO_RXQ_OVFL, 1)
+    except OSError:
+        pass  # the budget still bounds each frame; only the kernel's drops go uncounted
+    return sock
 
 
 class LiveMavlinkPilot:
     """Controls from a live MAVLink stream over UDP.
 
-    Every frame drains the datagrams that have arrived and keeps the latest stick position. Each
-    datagram is parsed on its own (a fresh pymavlink parser per datagram), so a garbled datagram
-    is counted and dropped without swallowing the good packet after it. After ``timeout_s`` of
-    silence (wall clock) the controls fall back to neutral, and each such fallback is counted, so
-    a stream that stops or garbles never stops the loop.
+    Every frame reads the datagrams that have arrived, within its budget, and keeps the latest
+    stick position. Each datagram is parsed on its own (a fresh pymavlink parser per datagram),
+    so a garbled datagram is counted and dropped without swallowing the good packet after it.
+    After ``timeout_s`` of silence (wall clock) the controls fall back to neutral, and each such
+    fallback is counted, so a stream that stops, garbles or floods never stops the loop.
 
     Parameters
     ----------
     config : LivePilotConfig
     clock : callable
         Monotonic wall clock in s (injectable for tests).
+    signing_key : bytes, optional
+        The MAVLink 2 signing key (:func:`pilsim.pilot.signing.read_signing_key`); when given,
+        only packets signed with it count.
     """
 
-    def __init__(self, config: LivePilotConfig, *, clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(self, config: LivePilotConfig, *, clock: Callable[[], float] = time.monotonic,
+                 signing_key: bytes | None = None) -> None:
         self.config = config
         self._clock = clock
         self._mapping = config.resolved_mapping()
         self._wanted = MAVLINK_TYPE[config.message]
-        self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        try:
-            self._socket.bind((config.host, config.port))
-        except OSError as exc:
-            self._socket.close()
-            raise SetupError("pilot.port", f"cannot listen on udp {config.host}:{config.port}: {exc.strerror or exc}") from None
-        self._socket.setblocking(False)
+        self._senders = (None if config.allowed_senders is None
+                         else tuple(ipaddress.ip_network(s, strict=False) for s in config.allowed_senders))
+        self._signatures = None if signing_key is None else SignatureCheck(signing_key)
+        self._socket = _bound_socket(config)
+        self._buffer = bytearray(config.max_datagram_bytes)
+        self._control_size = socket.CMSG_SPACE(4) if _SO_RXQ_OVFL is not None else 0
         self._values = {c: 0.0 for c in self._mapping}
         self._last_rx: float | None = None
         self._fallback = True
+        self._kernel_drops = 0
+        self._refused = 0
         self.packets = 0
         self.malformed = 0
+        self.throttled = 0
         self.fallbacks = 0
 
     @property
     def connected(self) -> bool:
         """True while packets keep arriving within the timeout."""
         return not self._fallback
+
+    @property
+    def dropped(self) -> int:
+        """Datagrams dropped so far (too long, sender not allowed, bad signature, full buffer)."""
+        signed = self._signatures.rejected if self._signatures is not None else 0
+        return self._refused + signed + self._kernel_drops
 
     def reset(self) -> None:
         """Forget the last stick position."""
@@ -84,24 +146,23 @@ class LiveMavlinkPilot:
         self._fallback = True
 
     def step(self, time_s: float, frame: object = None) -> Controls:
-        """Drain the socket and return the current controls (neutral after a silence)."""
-        while True:
+        """Read this frame's datagrams and return the current controls (neutral after a silence)."""
+        for _ in range(self.config.max_datagrams_per_frame):
             try:
-                datagram = self._socket.recv(65535)
+                size, control, flags, sender = self._socket.recvmsg_into([self._buffer], self._control_size)
             except (BlockingIOError, InterruptedError):
                 break
             except OSError:
                 self.malformed += 1
                 break
-            for message in self._parse(datagram):
-                values = message.to_dict()
-                for control, axis in self._mapping.items():
-                    raw = values.get(axis.field)
-                    if raw is None or raw == INVALID_AXIS:
-                        continue
-                    self._values[control] = float(map_axis(float(raw), axis))
-                self.packets += 1
-                self._last_rx = self._clock()
+            if control:
+                self._note_kernel_drops(control)
+            if flags & socket.MSG_TRUNC or not self._allowed(sender):
+                self._refused += 1  # too long: the kernel cut it; not parsed either way
+                continue
+            self._take(bytes(memoryview(self._buffer)[:size]))
+        else:
+            self.throttled += 1
         silent = self._last_rx is None or self._clock() - self._last_rx > self.config.timeout_s
         if silent and not self._fallback:
             self.fallbacks += 1
@@ -109,6 +170,34 @@ class LiveMavlinkPilot:
         if silent:
             return Controls()
         return Controls(**{c.value: v for c, v in self._values.items()})
+
+    def _allowed(self, sender: tuple) -> bool:
+        if self._senders is None:
+            return True
+        try:
+            address = ipaddress.ip_address(sender[0].split("%")[0])
+        except (ValueError, IndexError, AttributeError):
+            return False
+        return any(address in network for network in self._senders)
+
+    def _note_kernel_drops(self, control: list) -> None:
+        for level, kind, data in control:
+            if level == socket.SOL_SOCKET and kind == _SO_RXQ_OVFL and len(data) >= 4:
+                # A running total since the socket was made.
+                self._kernel_drops = max(self._kernel_drops, struct.unpack("=I", data[:4])[0])
+
+    def _take(self, datagram: bytes) -> None:
+        for message in self._parse(datagram):
+            if self._signatures is not None and not self._signatures.accept(message):
+                continue
+            values = message.to_dict()
+            for control, axis in self._mapping.items():
+                raw = values.get(axis.field)
+                if raw is None or raw == INVALID_AXIS:
+                    continue
+                self._values[control] = float(map_axis(float(raw), axis))
+            self.packets += 1
+            self._last_rx = self._clock()
 
     def _parse(self, datagram: bytes) -> list:
         parser = mavlink.MAVLink(None)

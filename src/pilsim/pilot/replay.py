@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import logging
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -10,6 +13,7 @@ import numpy as np
 
 from pilsim.errors import SetupError
 from pilsim.pilot.mapping import INVALID_AXIS, MAVLINK_TYPE, map_axis
+from pilsim.quiet import captured_native_output
 from pilsim.scenario.pilot import Control, JoystickMessage, ReplayPilotConfig
 from pilsim.signals import Controls
 
@@ -39,35 +43,57 @@ def read_tlog(path: Path, config: ReplayPilotConfig) -> JoystickTrace:
     SetupError
         Unreadable file, or no message of the configured type, or a mapped field missing.
     """
-    from pymavlink import mavutil
-
     wanted = MAVLINK_TYPE[config.message]
     mapping = config.resolved_mapping()
-    try:
-        connection = mavutil.mavlink_connection(str(path), notimestamps=False)
-    except (OSError, ValueError) as exc:
-        raise SetupError("pilot.file", f"{path}: cannot read MAVLink log: {exc}") from None
     times: list[float] = []
     raw: dict[Control, list[float]] = {c: [] for c in mapping}
+    # pymavlink prints what it skips ("bad header ...", from Python and from its compiled
+    # indexer) and logs through the root logger; a garbage file must end in one line, ours.
+    with captured_native_output(), _quiet_logging():
+        try:
+            for message in _messages(path, wanted):
+                values = message.to_dict()
+                for control, axis in mapping.items():
+                    if axis.field not in values:
+                        raise SetupError(f"pilot.mapping.{control.value}.field",
+                                         f"{path}: {wanted} has no field {axis.field!r}")
+                    value = float(values[axis.field])
+                    if config.message is JoystickMessage.MANUAL_CONTROL and value == INVALID_AXIS:
+                        value = raw[control][-1] if raw[control] else axis.center
+                    raw[control].append(value)
+                times.append(float(message._timestamp))
+        except SetupError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - pymavlink raises many kinds on a damaged file
+            raise SetupError("pilot.file", f"{path}: cannot read MAVLink log: {type(exc).__name__}: {exc}") from None
+    if not times:
+        raise SetupError("pilot.file", f"{path}: no {wanted} messages in the log")
+    return _trace(np.asarray(times), raw, mapping, path)
+
+
+def _messages(path: Path, wanted: str) -> Iterator:
+    """The messages of type ``wanted`` of a MAVLink log, in order."""
+    from pymavlink import mavutil
+
+    connection = mavutil.mavlink_connection(str(path), notimestamps=False)
     try:
         while True:
             message = connection.recv_match(type=[wanted], blocking=False)
             if message is None:
-                break
-            values = message.to_dict()
-            for control, axis in mapping.items():
-                if axis.field not in values:
-                    raise SetupError(f"pilot.mapping.{control.value}.field", f"{path}: {wanted} has no field {axis.field!r}")
-                value = float(values[axis.field])
-                if config.message is JoystickMessage.MANUAL_CONTROL and value == INVALID_AXIS:
-                    value = raw[control][-1] if raw[control] else axis.center
-                raw[control].append(value)
-            times.append(float(message._timestamp))
+                return
+            yield message
     finally:
         connection.close()
-    if not times:
-        raise SetupError("pilot.file", f"{path}: no {wanted} messages in the log")
-    return _trace(np.asarray(times), raw, mapping, path)
+
+
+@contextlib.contextmanager
+def _quiet_logging() -> Iterator[None]:
+    previous = logging.root.manager.disable
+    logging.disable(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        logging.disable(previous)
 
 
 def read_csv(path: Path, config: ReplayPilotConfig) -> JoystickTrace:
@@ -86,12 +112,20 @@ def read_csv(path: Path, config: ReplayPilotConfig) -> JoystickTrace:
     for control, axis in mapping.items():
         if axis.field not in header:
             raise SetupError(f"pilot.mapping.{control.value}.field", f"{path}: no column {axis.field!r}")
-    try:
-        times = np.array([float(r[config.csv_time_column]) for r in rows])
-        raw = {c: [float(r[a.field]) for r in rows] for c, a in mapping.items()}
-    except (TypeError, ValueError) as exc:
-        raise SetupError("pilot.file", f"{path}: non-numeric value: {exc}") from None
-    return _trace(times, raw, mapping, path)
+    columns = dict.fromkeys([config.csv_time_column, *(a.field for a in mapping.values())])
+    values: dict[str, np.ndarray] = {}
+    for column in columns:
+        try:
+            values[column] = np.array([float(r[column]) for r in rows])
+        except (TypeError, ValueError) as exc:
+            raise SetupError("pilot.file", f"{path}: column {column!r}: non-numeric value: {exc}") from None
+        bad = np.flatnonzero(~np.isfinite(values[column]))
+        if bad.size:
+            # A NaN would be interpolated into the stick for ever after; an inf pins it at full.
+            raise SetupError("pilot.file", f"{path}: line {bad[0] + 2}: column {column!r} must be finite "
+                             f"(got {values[column][bad[0]]!r})")
+    raw = {c: values[a.field] for c, a in mapping.items()}
+    return _trace(values[config.csv_time_column], raw, mapping, path)
 
 
 def _trace(times: np.ndarray, raw: dict, mapping: dict, path: Path) -> JoystickTrace:
@@ -105,6 +139,8 @@ def _trace(times: np.ndarray, raw: dict, mapping: dict, path: Path) -> JoystickT
 
 def read_joystick_log(path: Path, config: ReplayPilotConfig) -> JoystickTrace:
     """Read a ``.tlog`` or ``.csv`` joystick log, by its suffix."""
+    if path.is_dir():
+        raise SetupError("pilot.file", f"{path}: is a folder, expected a .tlog or .csv file")
     if not path.is_file():
         raise SetupError("pilot.file", f"{path}: file not found")
     suffix = path.suffix.lower()

@@ -1,4 +1,4 @@
-"""Silence JSBSim's C++ console output while keeping it for error messages."""
+"""Silence libraries that print to the console (JSBSim's C++, pymavlink's log readers), keeping the text for error messages."""
 
 from __future__ import annotations
 
