@@ -8,6 +8,7 @@ never starts leaves nothing behind.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -22,34 +23,20 @@ from pilsim.errors import ConfigError, SetupError
 from pilsim.flight.catalog import aircraft_search_dirs, find_aircraft
 from pilsim.flight.jsbsim_flight import JSBSimFlight
 from pilsim.perception import CuePerception, PerceivedCues
-from pilsim.pilot import (
-    LiveMavlinkPilot,
-    ReplayPilot,
-    ScriptedPilot,
-    SyntheticPilot,
-    read_joystick_log,
-)
+from pilsim.fields import layout
+from pilsim.pilot import LiveMavlinkPilot, SyntheticPilot
 from pilsim.pilot.live import LiveInput
 from pilsim.platform import HexapodPlatform, PlatformState
+from pilsim.runner.blocks import block_seed, build_blocks, built
 from pilsim.runner.kernels import LOOP
 from pilsim.scenario.model import Scenario
 from pilsim.scenario.pilot import SyntheticPilotConfig
-from pilsim.scenario.wake import GustConfig
 from pilsim.signals import AircraftMotion, PilotControls
 from pilsim.units import FT_TO_M, KT_TO_MPS
 
 __all__ = ["Pipeline", "aircraft_search_dirs", "block_seed", "build_pipeline", "find_aircraft"]
 
 _MAX_ENGINES = LOOP.SIZE - LOOP.TRIM - 3
-
-
-def block_seed(seed: int, block: str) -> int:
-    """Seed of one block's random stream, derived from the run seed and the block's name.
-
-    Each block has its own stream, so adding noise to one block never changes another's.
-    """
-    entropy = [seed, *block.encode()]
-    return int(np.random.SeedSequence(entropy).generate_state(1)[0])
 
 
 @dataclass
@@ -119,20 +106,6 @@ class Pipeline:
         self.close()
 
 
-def _pilot(scenario: Scenario, scenario_path: Path, flight: JSBSimFlight, *, realtime: bool):
-    config = scenario.pilot
-    dt_s = scenario.simulation.dt_s
-    if config.kind == "scripted":
-        return ScriptedPilot(config)
-    if config.kind == "synthetic":
-        return SyntheticPilot(config, dt_s, block_seed(scenario.simulation.seed, "pilot"), flight.motion())
-    if config.kind == "replay":
-        return ReplayPilot(config, read_joystick_log(scenario_path.parent / config.file, config))
-    if not realtime:
-        raise SetupError("pilot.kind", "live joystick input needs a --realtime run")
-    return LiveMavlinkPilot(config)
-
-
 def _feels_motion(config) -> bool:
     # Only a synthetic pilot with motion feedback reads the perceived simulator motion.
     if config.kind != "synthetic":
@@ -165,45 +138,68 @@ def build_pipeline(scenario: Scenario, scenario_path: Path, *, realtime: bool = 
     """Build and trim every block of ``scenario``; every set-up failure is a :class:`ConfigError`."""
     source = find_aircraft(scenario, scenario_path)
     flight = None
-    pilot = None
+    blocks = None
     try:
         sim = scenario.simulation
         dt_s = sim.dt_s
+        check_run_memory(scenario)
         flight = JSBSimFlight(source=source, initial=scenario.initial, trim=scenario.trim,
                               disturbance=scenario.disturbance, dt_s=dt_s, seed=sim.seed)
         # What the run uses, resolved against the aircraft, is what the log's metadata records.
-        scenario = scenario.model_copy(update={"disturbance": resolve_disturbance(scenario.disturbance, flight.property)})
-        pilot = _pilot(scenario, scenario_path, flight, realtime=realtime)
-        wake = WakeEncounter.from_config(scenario.disturbance.wake) if scenario.disturbance.wake.enabled else None
-        gusts = (DiscreteGusts.from_config(GustConfig(gusts=scenario.disturbance.gusts))
-                 if scenario.disturbance.gusts else None)
+        scenario = resolve_scenario(scenario, flight.property)
+        blocks = build_blocks(scenario, scenario_path, flight.motion(), realtime=realtime)
+        pilot = blocks.pilot
         synthetic = pilot if isinstance(pilot, SyntheticPilot) else SyntheticPilot(
             SyntheticPilotConfig(kind="synthetic"), dt_s, 0, flight.motion())
         mode = 1.0 if isinstance(pilot, SyntheticPilot) else 2.0 if isinstance(pilot, LiveMavlinkPilot) else 0.0
         n = int(round(sim.duration_s * sim.rate_hz))
         table = _pilot_table(pilot, n, dt_s) if mode == 0.0 else np.zeros((1, 4))
         ctl = _control_array(scenario, flight, mode=mode, motion_in_loop=_feels_motion(scenario.pilot),
-                             wake=wake is not None, gusts=gusts is not None)
-        records: list[type] = [PilotControls]
-        if isinstance(pilot, LiveMavlinkPilot):
-            records.append(LiveInput)
-        if wake is not None:
-            records.append(WakeDiagnostics)
-        records += [AircraftMotion, CueingOutput, PlatformState, PerceivedCues]
+                             wake=blocks.wake is not None, gusts=blocks.gusts is not None)
         return Pipeline(
-            scenario=scenario, flight=flight, pilot=pilot,
-            cueing=MotionCueing(scenario.cueing, dt_s=dt_s),
-            platform=HexapodPlatform(scenario.platform, dt_s, seed=block_seed(sim.seed, "platform")),
-            perception=CuePerception(scenario.perception, dt_s),
-            wake=wake, gusts=gusts, ctl=ctl, table=table, records=tuple(records), realtime=realtime,
-            synthetic=synthetic,
+            scenario=scenario, flight=flight, pilot=pilot, cueing=blocks.cueing, platform=blocks.platform,
+            perception=blocks.perception, wake=blocks.wake, gusts=blocks.gusts, ctl=ctl, table=table,
+            records=logged_records(scenario), realtime=realtime, synthetic=synthetic,
         )
     except SetupError as exc:
-        for block in (pilot, flight):
-            close = getattr(block, "close", None)
-            if close is not None:
-                close()
+        if blocks is not None:
+            blocks.close()
+        if flight is not None:
+            flight.close()
         raise ConfigError(f"{scenario_path}: {exc.key}: {exc.problem}") from None
+
+
+def logged_records(scenario: Scenario) -> tuple[type, ...]:
+    """The record types a run of ``scenario`` logs, in the order of their log times within a frame."""
+    records: list[type] = [PilotControls]
+    if scenario.pilot.kind == "live":
+        records.append(LiveInput)
+    if scenario.disturbance.wake.enabled:
+        records.append(WakeDiagnostics)
+    return (*records, AircraftMotion, CueingOutput, PlatformState, PerceivedCues)
+
+
+def resolve_scenario(scenario: Scenario, read) -> Scenario:
+    """The scenario with what it takes from the aircraft filled in (``read`` reads a JSBSim property)."""
+    with built("disturbance.wake.follower"):
+        return scenario.model_copy(update={"disturbance": resolve_disturbance(scenario.disturbance, read)})
+
+
+def check_run_memory(scenario: Scenario) -> None:
+    """Refuse a run whose records would not fit in this machine's memory (they are kept whole)."""
+    sim = scenario.simulation
+    frames = int(round(sim.duration_s * sim.rate_hz)) + 1
+    needed = frames * sum(layout(r).width for r in logged_records(scenario)) * 8
+    try:
+        physical = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, OSError, ValueError):
+        return  # not known here: the run finds out
+    if needed > physical:
+        raise SetupError(
+            "simulation.duration_s",
+            f"{sim.duration_s:g} s at {sim.rate_hz:g} Hz keeps {needed / 1e9:.1f} GB of records in memory, more than "
+            f"the {physical / 1e9:.1f} GB this machine has; shorten the run or lower simulation.rate_hz",
+        )
 
 
 def _pilot_table(pilot, n: int, dt_s: float) -> np.ndarray:

@@ -1,0 +1,142 @@
+"""The blocks of a scenario, built from its tables: the same code for ``pil run`` and ``pil validate``.
+
+Each block is built inside :func:`built`, which turns any failure of its construction into a
+:class:`~pilsim.errors.SetupError` naming the block's table: a filter that cannot be
+discretised, a delay line too long for memory, a parameter whose square overflows. Numpy's
+floating-point warnings are errors there (an overflow while building a block leaves an infinity
+in its parameters), so nothing is printed and nothing non-finite reaches a kernel.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import ValidationError
+
+from pilsim.cueing import MotionCueing
+from pilsim.disturbance import DiscreteGusts, WakeEncounter
+from pilsim.errors import SetupError
+from pilsim.perception import CuePerception
+from pilsim.pilot import LiveMavlinkPilot, ReplayPilot, ScriptedPilot, SyntheticPilot, read_joystick_log
+from pilsim.pilot.signing import read_signing_key
+from pilsim.platform import HexapodPlatform
+from pilsim.scenario.messages import format_validation_error
+from pilsim.scenario.model import Scenario
+from pilsim.scenario.wake import GustConfig
+from pilsim.signals import AircraftMotion
+
+__all__ = ["Blocks", "block_seed", "build_blocks", "built"]
+
+
+def block_seed(seed: int, block: str) -> int:
+    """Seed of one block's random stream, derived from the run seed and the block's name.
+
+    Each block has its own stream, so adding noise to one block never changes another's.
+    """
+    entropy = [seed, *block.encode()]
+    return int(np.random.SeedSequence(entropy).generate_state(1)[0])
+
+
+@contextmanager
+def built(key: str) -> Iterator[None]:
+    """Build the block of table ``key``: any failure becomes a :class:`SetupError` naming ``key``."""
+    try:
+        with np.errstate(over="raise", divide="raise", invalid="raise", under="ignore"):
+            yield
+    except SetupError:
+        raise
+    except ValidationError as exc:
+        # A configuration derived while building (the follower's geometry from the aircraft).
+        raise SetupError(key, f"cannot be set up: {format_validation_error(exc, {})}") from None
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError, MemoryError) as exc:
+        text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise SetupError(key, f"cannot be set up with these values: {text}") from None
+
+
+@dataclass
+class Blocks:
+    """The blocks a run steps, besides the flight model.
+
+    Attributes
+    ----------
+    pilot : object
+        Scripted, synthetic, replay or live.
+    wake, gusts : block or None
+    cueing, platform, perception
+        The motion chain.
+    """
+
+    pilot: Any
+    wake: WakeEncounter | None
+    gusts: DiscreteGusts | None
+    cueing: MotionCueing
+    platform: HexapodPlatform
+    perception: CuePerception
+
+    def close(self) -> None:
+        """Release what the pilot holds (the live input's socket)."""
+        close = getattr(self.pilot, "close", None)
+        if close is not None:
+            close()
+
+
+def _pilot(scenario: Scenario, scenario_path: Path, trim: AircraftMotion, *, realtime: bool):
+    config = scenario.pilot
+    sim = scenario.simulation
+    if config.kind == "scripted":
+        return ScriptedPilot(config)
+    if config.kind == "synthetic":
+        return SyntheticPilot(config, sim.dt_s, block_seed(sim.seed, "pilot"), trim)
+    if config.kind == "replay":
+        return ReplayPilot(config, read_joystick_log(scenario_path.parent / config.file, config))
+    if not realtime:
+        raise SetupError("pilot.kind", "live joystick input needs a --realtime run")
+    key = None if config.signing_key_file is None else read_signing_key(scenario_path.parent / config.signing_key_file)
+    return LiveMavlinkPilot(config, signing_key=key)
+
+
+def build_blocks(scenario: Scenario, scenario_path: Path, trim: AircraftMotion, *, realtime: bool) -> Blocks:
+    """Build every block of ``scenario`` but the flight model.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Resolved against the aircraft (:func:`pilsim.disturbance.follower.resolve_disturbance`).
+    scenario_path : Path
+        The scenario file (replay logs and key files are relative to it).
+    trim : AircraftMotion
+        The trimmed motion the synthetic pilot holds.
+    realtime : bool
+        The run is paced (a live pilot needs it).
+
+    Raises
+    ------
+    SetupError
+        Naming the key or table that cannot be built.
+    """
+    sim = scenario.simulation
+    disturbance = scenario.disturbance
+    with built("pilot"):
+        pilot = _pilot(scenario, scenario_path, trim, realtime=realtime)
+    try:
+        with built("disturbance.wake"):
+            wake = WakeEncounter.from_config(disturbance.wake) if disturbance.wake.enabled else None
+        with built("disturbance.gusts"):
+            gusts = DiscreteGusts.from_config(GustConfig(gusts=disturbance.gusts)) if disturbance.gusts else None
+        with built("cueing"):
+            cueing = MotionCueing(scenario.cueing, dt_s=sim.dt_s)
+        with built("platform"):
+            platform = HexapodPlatform(scenario.platform, sim.dt_s, seed=block_seed(sim.seed, "platform"))
+        with built("perception"):
+            perception = CuePerception(scenario.perception, sim.dt_s)
+    except BaseException:
+        close = getattr(pilot, "close", None)
+        if close is not None:
+            close()
+        raise
+    return Blocks(pilot=pilot, wake=wake, gusts=gusts, cueing=cueing, platform=platform, perception=perception)

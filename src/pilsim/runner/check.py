@@ -1,0 +1,54 @@
+"""``pil validate``: everything ``pil run`` builds from a scenario, short of flying it.
+
+The aircraft is found and loaded into JSBSim (its flaps checked, its geometry read for the wake
+follower), the run's memory is checked, and every block is built with the code a run uses
+(:func:`pilsim.runner.blocks.build_blocks`): the pilot with its files and its address, the wake,
+the gusts, cueing, platform and perception. What is left to the run is what needs the aircraft
+in flight: the initial conditions and the trim, and the run itself.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pilsim.errors import ConfigError, SetupError
+from pilsim.fields import frame_from_row, layout
+from pilsim.flight.catalog import AircraftSource, find_aircraft
+from pilsim.flight.jsbsim_flight import inspected_aircraft
+from pilsim.runner.blocks import build_blocks
+from pilsim.runner.pipeline import check_run_memory, resolve_scenario
+from pilsim.scenario.model import Scenario
+from pilsim.signals import AircraftMotion
+
+__all__ = ["check_scenario"]
+
+
+def _level_flight(scenario: Scenario) -> AircraftMotion:
+    """A stand-in for the trimmed motion (wings level on the initial heading and altitude): the
+    synthetic pilot is built on it exactly as on the trimmed one."""
+    fields = layout(AircraftMotion)
+    row = np.zeros(fields.width)
+    row[fields.columns("attitude_rad")][2] = scenario.initial.heading_rad
+    row[fields.offsets["altitude_m"]] = scenario.initial.altitude_m
+    return frame_from_row(AircraftMotion, row)
+
+
+def check_scenario(scenario: Scenario, scenario_path: Path, *, realtime: bool = False) -> AircraftSource:
+    """Build what a run of ``scenario`` builds, short of flying it; return the aircraft found.
+
+    Raises
+    ------
+    ConfigError
+        ``FILE: key: problem``, as ``pil run`` would raise it.
+    """
+    source = find_aircraft(scenario, scenario_path)
+    try:
+        check_run_memory(scenario)
+        with inspected_aircraft(source, scenario.initial, dt_s=scenario.simulation.dt_s) as read:
+            resolved = resolve_scenario(scenario, read)
+        build_blocks(resolved, scenario_path, _level_flight(scenario), realtime=realtime).close()
+    except SetupError as exc:
+        raise ConfigError(f"{scenario_path}: {exc.key}: {exc.problem}") from None
+    return source
