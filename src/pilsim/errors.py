@@ -1,4 +1,5 @@
-"""Exceptions: bad input (exit code 2) and what ends a run after it started (exit code 1, log closed).
+"""Exceptions: bad input (exit code 2) and what ends a run after it started (exit code 1, log closed;
+130 after Ctrl-C, 143 after SIGTERM).
 
 Bad input before a run starts is :class:`ConfigError` (exit code 2); a block that finds bad
 input while it is set up raises :class:`SetupError` with the scenario key, and the runner adds
@@ -48,3 +49,21 @@ class SimulationDiverged(RuntimeError):
         super().__init__(f"{reason}: {detail}")
         self.reason = reason
         self.detail = detail
+
+
+class LogWriteError(RuntimeError):
+    """The run's log could not be written (full disk, lost file system): the run stops, failed.
+
+    Parameters
+    ----------
+    detail : str
+        The file and the operating system's reason.
+    """
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where Ctrl-C raises :class:`KeyboardInterrupt`, so a run stops the same way.
+
+    ``pil`` turns SIGTERM into this exception (:mod:`pilsim.cli.stop`); whatever finishes a run
+    after Ctrl-C (the log closed, ``metrics.json`` written) finishes it after SIGTERM too.
+    """

@@ -65,8 +65,10 @@ def run_one(spec: RunSpec, out_dir: str) -> dict[str, Any]:
 
     try:
         scenario = validate_model(Scenario, spec.data, source=spec.base_path)
-        _, metrics = run_to_folder(scenario, Path(spec.base_path), folder, extra=batch_section)
-        return json.loads(dumps(metrics))
+        done = run_to_folder(scenario, Path(spec.base_path), folder, extra=batch_section)
+        if done.metrics_error is not None:
+            raise OSError(f"{folder / METRICS_FILE}: cannot write: {done.metrics_error}")
+        return json.loads(dumps(done.metrics))
     except ConfigError as exc:
         # Valid tables that cannot be set up (an aircraft that does not trim) fail this run only.
         stopped = _stopped(RunStatus.FAILED, "setup_failed", str(exc))

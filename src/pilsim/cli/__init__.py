@@ -1,7 +1,8 @@
 """The ``pil`` command line: every command, with its paths and exit codes (:mod:`pilsim.cli.common`).
 
 Exit codes: 0 success; 1 a run that failed or diverged after it started (its log is closed);
-2 bad input (one line on stderr naming the file, the key and the problem); 130 Ctrl-C.
+2 bad input (one line on stderr naming the file, the key and the problem); 130 Ctrl-C; 143
+SIGTERM, which stops a command the way Ctrl-C does (:mod:`pilsim.cli.stop`).
 
 The command modules import only click at import time, so ``pil --version`` and ``pil --help``
 start in a fraction of a second; each command imports what it needs when it runs.
@@ -15,15 +16,37 @@ from pilsim._version import __version__
 
 from pilsim.cli.batch import batch
 from pilsim.cli.bench import bench
+from pilsim.cli.common import EXIT_INTERRUPTED, EXIT_TERMINATED, silence_library_logs
 from pilsim.cli.identify import identify
 from pilsim.cli.report import report
 from pilsim.cli.run import compile_command, run, validate
+from pilsim.cli.stop import sigterm_as_interrupt
 from pilsim.cli.tune import omct, tune
 
 __all__ = ["main"]
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+class _PilGroup(click.Group):
+    """Runs every command with SIGTERM handled as Ctrl-C (both with their exit codes) and the
+    libraries' log records off the terminal."""
+
+    def invoke(self, ctx: click.Context):
+        silence_library_logs()
+        with sigterm_as_interrupt() as stops:
+            try:
+                return super().invoke(ctx)
+            except click.exceptions.Exit as exc:
+                if exc.exit_code == EXIT_INTERRUPTED and stops.terminated:
+                    raise click.exceptions.Exit(EXIT_TERMINATED) from None
+                raise
+            except KeyboardInterrupt:
+                # One that no command caught: before its run started or after it ended.
+                terminated = stops.terminated
+                click.echo(f"pil: {'terminated' if terminated else 'interrupted'}", err=True)
+                raise click.exceptions.Exit(EXIT_TERMINATED if terminated else EXIT_INTERRUPTED) from None
+
+
+@click.group(cls=_PilGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, "--version", prog_name="pil")
 def main() -> None:
     """pilsim: fly JSBSim through a scenario, cue its motion on a hexapod model, judge the cues."""

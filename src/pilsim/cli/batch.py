@@ -14,7 +14,7 @@ from pathlib import Path
 
 import click
 
-from pilsim.cli.common import EXIT_FAILED, EXIT_INTERRUPTED, bad_input, prepare_out_dir
+from pilsim.cli.common import EXIT_FAILED, EXIT_INTERRUPTED, bad_input, claimed_out_dir
 from pilsim.errors import ConfigError
 
 __all__ = ["TextProgress", "batch"]
@@ -95,9 +95,6 @@ def _clock_text(seconds: float) -> str:
 def batch(sweep_file: Path, out_dir: Path | None, workers: int | None, dask_scheduler: str | None,
           dask_local: bool, dask_timeout_s: float) -> None:
     """Run every run of SWEEP_FILE (TOML); write OUT/runs/<id>/ and the results table."""
-    from pilsim.batch.run import BackendKind, run_batch
-    from pilsim.batch.dask_backend import DaskBackend
-    from pilsim.batch.local_backend import ProcessPoolBackend, default_workers
     from pilsim.batch.expand import expand_sweep
     from pilsim.scenario.sweep import load_sweep
 
@@ -108,7 +105,18 @@ def batch(sweep_file: Path, out_dir: Path | None, workers: int | None, dask_sche
         plan = expand_sweep(sweep_file_data)
     except ConfigError as exc:
         raise bad_input(str(exc)) from None
-    out = prepare_out_dir((out_dir or Path("runs") / sweep_file_data.sweep.name).resolve())
+    out = (out_dir or Path("runs") / sweep_file_data.sweep.name).resolve()
+    # A batch folder is resumed by running into it again; a single run's folder is not one.
+    with claimed_out_dir(out, results=("run.mcap", "metrics.json")):
+        _run_into(out, plan, sweep_file_data, workers=workers, dask_scheduler=dask_scheduler,
+                  dask_local=dask_local, dask_timeout_s=dask_timeout_s)
+
+
+def _run_into(out: Path, plan, sweep_file_data, *, workers: int | None, dask_scheduler: str | None,
+              dask_local: bool, dask_timeout_s: float) -> None:
+    from pilsim.batch.dask_backend import DaskBackend
+    from pilsim.batch.local_backend import ProcessPoolBackend, default_workers
+    from pilsim.batch.run import BackendKind, run_batch
     from pilsim.cli.run import compile_kernels
 
     compile_kernels()  # once, before the workers start (they would each wait for it)

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from pilsim.cli.common import bad_input, default_out_dir, prepare_out_dir, write_text
+from pilsim.cli.common import bad_input, claimed_out_dir, default_out_dir, progress_printer, write_bytes, write_text
 from pilsim.errors import ConfigError
 
 __all__ = ["identify"]
@@ -36,16 +36,22 @@ def identify(config_file: Path, out_dir: Path | None) -> None:
         recordings = None
         if config.source.kind is not SourceKind.MODEL:
             recordings = read_recordings(config, config_file.parent)
-        # Find an unwritable folder now, not after minutes of computing.
-        out = prepare_out_dir(out_dir or default_out_dir(config.name))
-        result = run_identification(config, recordings)
     except ConfigError as exc:
         raise bad_input(str(exc)) from None
     except SetupError as exc:
         raise bad_input(f"{config_file}: {exc.key}: {exc.problem}") from None
-    except IdentificationError as exc:
-        raise bad_input(f"{config_file}: excitation: {exc}") from None
-    _write_identification(out, config, result)
+    # Claimed (made, locked, proven writable) now, not found unwritable after minutes of computing.
+    out = out_dir or default_out_dir(config.name)
+    with claimed_out_dir(out, results=("describing_functions.json",)):
+        try:
+            result = run_identification(config, recordings, progress=progress_printer("pil identify"))
+        except ConfigError as exc:
+            raise bad_input(str(exc)) from None
+        except SetupError as exc:
+            raise bad_input(f"{config_file}: {exc.key}: {exc.problem}") from None
+        except IdentificationError as exc:
+            raise bad_input(f"{config_file}: excitation: {exc}") from None
+        _write_identification(out, config, result)
     for key, fit in result.fits.items():
         m = fit.model
         click.echo(f"{key:16s} f_n {m.natural_frequency_hz:.3f} Hz  zeta {m.damping:.3f}  "
@@ -88,9 +94,5 @@ def _write_identification(out: Path, config, result) -> None:
         write_bode_png(png, channels, fits=fits or None, title=title)
         page = io.StringIO()
         write_bode_html(page, channels, fits=fits or None, title=title)
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-            (out / f"bode_{path}.png").write_bytes(png.getvalue())
-        except OSError as exc:
-            raise bad_input(f"{out / f'bode_{path}.png'}: cannot write: {exc.strerror or exc}") from None
+        write_bytes(out / f"bode_{path}.png", png.getvalue())
         write_text(out / f"bode_{path}.html", page.getvalue())

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from pilsim.cli.common import EXIT_FAILED, EXIT_INTERRUPTED, bad_input, default_out_dir
+from pilsim.cli.common import EXIT_FAILED, EXIT_INTERRUPTED, bad_input, claimed_out_dir, default_out_dir
 from pilsim.errors import ConfigError
 
 __all__ = ["compile_command", "compile_kernels", "run", "validate"]
@@ -30,53 +30,74 @@ def compile_command() -> None:
 
 @click.command()
 @click.argument("scenario_file", type=click.Path(path_type=Path))
-def validate(scenario_file: Path) -> None:
-    """Check SCENARIO_FILE (TOML) without running it: keys, types, ranges, aircraft."""
-    from pilsim.flight.catalog import find_aircraft
-    from pilsim.scenario import load_scenario
+@click.option("--realtime", is_flag=True, help="Check as for pil run --realtime (a live joystick needs it).")
+@click.option("--duration", "duration_s", type=float, default=None, help="Check with this simulation.duration_s, s.")
+def validate(scenario_file: Path, realtime: bool, duration_s: float | None) -> None:
+    """Check SCENARIO_FILE (TOML) as pil run would, short of flying: keys, types, ranges, the aircraft,
+    every block with the files and addresses it needs."""
+    from pilsim.runner.check import check_scenario
 
     try:
-        scenario = load_scenario(scenario_file)
-        source = find_aircraft(scenario, scenario_file)
+        scenario = _scenario(scenario_file, duration_s)
+        source = check_scenario(scenario, scenario_file, realtime=realtime)
     except ConfigError as exc:
         raise bad_input(str(exc)) from None
     where = "JSBSim" if source.shipped else str(source.xml_path.parent.parent)
     click.echo(
         f"{scenario_file}: ok: {scenario.name}, aircraft {source.name} ({where}), "
-        f"{scenario.simulation.duration_s:g} s at {scenario.simulation.rate_hz:g} Hz, seed {scenario.simulation.seed}"
+        f"{scenario.simulation.duration_s:g} s at {scenario.simulation.rate_hz:g} Hz, seed {scenario.simulation.seed} "
+        "(not flown: the trim is checked by pil run)"
     )
+
+
+def _scenario(scenario_file: Path, duration_s: float | None):
+    """The scenario of the file, with ``--duration`` applied and checked as the key would be."""
+    from pilsim.scenario import load_scenario
+
+    scenario = load_scenario(scenario_file)
+    if duration_s is None:
+        return scenario
+    try:
+        return scenario.with_simulation(duration_s=duration_s)
+    except ConfigError as exc:
+        raise ConfigError(f"{scenario_file}: --duration {duration_s:g}: {exc}") from None
 
 
 @click.command()
 @click.argument("scenario_file", type=click.Path(path_type=Path))
 @click.option("--out", "out_dir", type=click.Path(path_type=Path, file_okay=False), default=None,
-              help="Output folder (default runs/<scenario>-<timestamp>/).")
+              help="Output folder (default runs/<scenario>-<timestamp>/); one that holds another run is refused.")
 @click.option("--realtime", is_flag=True, help="Pace frames to the wall clock and count overruns.")
-@click.option("--duration", "duration_s", type=click.FloatRange(min=0.0, min_open=True), default=None,
-              help="Override simulation.duration_s, s.")
+@click.option("--duration", "duration_s", type=float, default=None,
+              help="Override simulation.duration_s, s (checked as that key is).")
 def run(scenario_file: Path, out_dir: Path | None, realtime: bool, duration_s: float | None) -> None:
     """Run SCENARIO_FILE and write run.mcap and metrics.json."""
     from pilsim.runner import RunStatus
-    from pilsim.runner.folder import run_to_folder
-    from pilsim.scenario import load_scenario
+    from pilsim.runner.folder import LOG_FILE, METRICS_FILE, run_to_folder
 
     try:
-        scenario = load_scenario(scenario_file)
-        if duration_s is not None:
-            scenario = scenario.with_simulation(duration_s=duration_s)
-        out = out_dir or default_out_dir(scenario.name)
-        compile_kernels()
-        result, _ = run_to_folder(scenario, scenario_file, out, realtime=realtime)
+        scenario = _scenario(scenario_file, duration_s)
     except ConfigError as exc:
         raise bad_input(str(exc)) from None
-    except OSError as exc:
-        raise bad_input(f"{out}: cannot write output: {exc.strerror or exc}") from None
-    line = (
-        f"{result.status.value}: {result.frames} frames, {result.sim_time_s:.1f} s simulated in "
-        f"{result.wall_time_s:.2f} s ({result.realtime_factor:.1f}x real time) -> {out}"
-    )
-    if result.status is RunStatus.COMPLETED:
-        click.echo(line)
+    out = out_dir or default_out_dir(scenario.name)
+    with claimed_out_dir(out, results=(LOG_FILE, METRICS_FILE)):
+        try:
+            compile_kernels()
+            done = run_to_folder(scenario, scenario_file, out, realtime=realtime)
+        except ConfigError as exc:
+            raise bad_input(str(exc)) from None
+        except OSError as exc:
+            raise bad_input(f"{out / LOG_FILE}: cannot write output: {exc.strerror or exc}") from None
+    result = done.result
+    figures = (f"{result.frames} frames, {result.sim_time_s:.1f} s simulated in {result.wall_time_s:.2f} s "
+               f"({result.realtime_factor:.1f}x real time) -> {out}")
+    kept = f"; {METRICS_FILE} not written: {done.metrics_error}" if done.metrics_error else ""
+    if result.status is RunStatus.COMPLETED and not kept:
+        click.echo(f"{result.status.value}: {figures}")
         return
-    click.echo(f"{line}\npil: {result.status.value}: {result.reason}: {result.detail}", err=True)
-    raise click.exceptions.Exit(EXIT_INTERRUPTED if result.status is RunStatus.INTERRUPTED else EXIT_FAILED)
+    # One line: how the run ended, why, and what it kept.
+    status = result.status.value if result.status is not RunStatus.COMPLETED else "failed"
+    why = f"{result.reason}: {result.detail}" if result.reason else "the run's outputs are incomplete"
+    click.echo(f"pil: {status}: {why}; {figures}{kept}", err=True)
+    interrupted = result.status is RunStatus.INTERRUPTED
+    raise click.exceptions.Exit(EXIT_INTERRUPTED if interrupted else EXIT_FAILED)

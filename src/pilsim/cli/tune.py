@@ -11,7 +11,16 @@ from pathlib import Path
 
 import click
 
-from pilsim.cli.common import EXIT_FAILED, bad_input, default_out_dir, prepare_out_dir, write_json, write_text
+from pilsim.cli.common import (
+    EXIT_FAILED,
+    bad_input,
+    claimed_out_dir,
+    default_out_dir,
+    progress_printer,
+    write_bytes,
+    write_json,
+    write_text,
+)
 from pilsim.errors import ConfigError
 
 __all__ = ["omct", "tune"]
@@ -27,10 +36,28 @@ def tune(config_file: Path, out_dir: Path | None) -> None:
     Writes tuned-cueing.toml, summary.json, margins.csv/.md, envelope-usage.csv/.md and a Bode
     plot per channel; exit 1 when the masks are not met or the envelope is exceeded.
     """
-    from pilsim.ident import write_describing_functions_json
     from pilsim.tuning.load import load_tuning
+    from pilsim.tuning.session import run_tuning
+
+    try:
+        setup = load_tuning(config_file)
+    except ConfigError as exc:
+        raise bad_input(str(exc)) from None
+    # Claimed (made, locked, proven writable) before minutes of computing.
+    with claimed_out_dir(out_dir or default_out_dir(f"tune-{setup.config.name}"), results=("summary.json",)) as out:
+        try:
+            result = run_tuning(setup, progress=progress_printer("pil tune"))
+        except ConfigError as exc:
+            raise bad_input(str(exc)) from None
+        _write_tuning(out, config_file, setup, result)
+    if not result.success:
+        raise click.exceptions.Exit(EXIT_FAILED)
+
+
+def _write_tuning(out: Path, config_file: Path, setup, result) -> None:
+    from pilsim.ident import write_describing_functions_json
     from pilsim.tuning.plots import tuning_bode_figure, write_png
-    from pilsim.tuning.session import bode_curves, fig19_table, run_tuning
+    from pilsim.tuning.session import bode_curves, fig19_table
     from pilsim.tuning.summary import tuning_summary
     from pilsim.tuning.tables import (
         envelope_markdown,
@@ -41,12 +68,6 @@ def tune(config_file: Path, out_dir: Path | None) -> None:
     )
     from pilsim.tuning.toml_out import cueing_toml
 
-    try:
-        setup = load_tuning(config_file)
-        out = prepare_out_dir(out_dir or default_out_dir(f"tune-{setup.config.name}"))
-        result = run_tuning(setup, progress=lambda line: click.echo(f"pil tune: {line}", err=True))
-    except ConfigError as exc:
-        raise bad_input(str(exc)) from None
     cfg = setup.config
     opt = result.optimisation
     outputs: dict[str, str] = {}
@@ -101,8 +122,6 @@ def tune(config_file: Path, out_dir: Path | None) -> None:
     verdict = ("ok" if result.success else "masks not met" if not opt.met
                else "envelope exceeded" if not result.envelope_ok else "masks not met by the simulated total DF")
     click.echo(f"{verdict}: {opt.message} -> {out}")
-    if not result.success:
-        raise click.exceptions.Exit(EXIT_FAILED)
 
 
 @click.command()
@@ -120,20 +139,21 @@ def omct(config_file: Path, out_dir: Path | None) -> None:
 
     try:
         setup = load_omct(config_file)
-        out = prepare_out_dir(out_dir or default_out_dir(f"omct-{setup.config.name}"))
     except ConfigError as exc:
         raise bad_input(str(exc)) from None
     cfg = setup.config
     settings = cfg.omct
-    click.echo(f"pil omct: {len(settings.tests)} tests x {len(settings.frequencies_radps)} frequencies "
-               f"({settings.platform} platform)", err=True)
-    results = run_omct(setup.cueing, setup.platform, settings)
-    write_text(out / "omct.csv", _to_text(write_omct_csv, results))
-    table = omct_markdown(results)
-    write_text(out / "omct.md", table)
-    _write_png(out / "omct-bode.png", omct_bode_figure(results, title=f"OMCT {cfg.name}"), write_png)
-    outputs = {"csv": "omct.csv", "markdown": "omct.md", "bode": "omct-bode.png", "json": "omct.json"}
-    write_json(out / "omct.json", omct_summary(results, settings=settings, outputs=outputs))
+    # Claimed (made, locked, proven writable) before minutes of computing.
+    with claimed_out_dir(out_dir or default_out_dir(f"omct-{cfg.name}"), results=("omct.json",)) as out:
+        click.echo(f"pil omct: {len(settings.tests)} tests x {len(settings.frequencies_radps)} frequencies "
+                   f"({settings.platform} platform)", err=True)
+        results = run_omct(setup.cueing, setup.platform, settings, progress=progress_printer("pil omct"))
+        write_text(out / "omct.csv", _to_text(write_omct_csv, results))
+        table = omct_markdown(results)
+        write_text(out / "omct.md", table)
+        _write_png(out / "omct-bode.png", omct_bode_figure(results, title=f"OMCT {cfg.name}"), write_png)
+        outputs = {"csv": "omct.csv", "markdown": "omct.md", "bode": "omct-bode.png", "json": "omct.json"}
+        write_json(out / "omct.json", omct_summary(results, settings=settings, outputs=outputs))
     click.echo(table)
     click.echo(f"ok: OMCT -> {out}")
 
@@ -151,8 +171,4 @@ def _write_png(path: Path, figure, write_png) -> None:
 
     buffer = io.BytesIO()
     write_png(buffer, figure)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_bytes(buffer.getvalue())
-    except OSError as exc:
-        raise bad_input(f"{path}: cannot write: {exc.strerror or exc}") from None
+    write_bytes(path, buffer.getvalue())

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -99,7 +100,10 @@ def simulate(config: IdentifyConfig, test: TestConfig, channel: str, excitation:
 
 
 def run_identification(
-    config: IdentifyConfig, recordings: dict[tuple[IdentPath, str], Recording] | None = None
+    config: IdentifyConfig,
+    recordings: dict[tuple[IdentPath, str], Recording] | None = None,
+    *,
+    progress: Callable[[str], None] | None = None,
 ) -> IdentificationResult:
     """Run (or, for measured data, analyse) every configured test.
 
@@ -108,11 +112,15 @@ def run_identification(
     config : IdentifyConfig
     recordings : dict, optional
         Measured data per (path, channel) for csv/mcap sources; simulated when None.
+    progress : callable, optional
+        Called with one line as each test channel (and the delay measurement) is done.
 
     Returns
     -------
     IdentificationResult
     """
+    report = progress or (lambda line: None)
+    channels = [(test, channel) for test in config.tests for channel in test.channels]
     result = IdentificationResult()
     # Eq. 9 removes the command-path delay as measured (paper §3.1.3) when the model is the
     # source; for recorded data the configured platform delay stands in for the measurement.
@@ -120,29 +128,30 @@ def run_identification(
     if config.delays.enabled and config.source.kind is SourceKind.MODEL:
         result.delays = measure_delays(config)
         tau1_s = result.delays["command_delay_s"]
+        report(f"delays measured: tau1 {tau1_s * 1e3:.1f} ms")
     result.delays["phase_corrected_for_delay_s"] = tau1_s if config.correct_command_delay else 0.0
-    for test in config.tests:
-        for channel in test.channels:
-            excitation = excitation_for(config, test, channel)
-            result.excitations[f"{test.path.value}/{channel}"] = excitation
-            if recordings is None:
-                recording = simulate(config, test, channel, excitation)
-            else:
-                recording = recordings[(test.path, channel)]
-            df = describing_functions(
-                recording.input, recording.output, excitation.table, sample_rate_hz=config.rate_hz,
-                input_kind=recording.input_kind, output_kind=recording.output_kind,
-                as_input_kind=path_signals(test.path, channel).compare_as,
-                as_output_kind=path_signals(test.path, channel).compare_as,
-            )
-            key = f"{test.path.value}/{channel}"
-            if config.correct_command_delay and test.path is not IdentPath.CUEING:
-                df = remove_delay(df, tau1_s)
-            result.describing[key] = df
-            if test.path is IdentPath.PLATFORM and config.fit.enabled:
-                kind = _RESPONSE_KIND[path_signals(test.path, channel).compare_as]
-                result.fits[key] = fit_drive_logic(df, kind=kind, sample_rate_hz=config.rate_hz, delay_s=tau1_s,
-                                                   delay_removed=config.correct_command_delay)
+    for done, (test, channel) in enumerate(channels, start=1):
+        excitation = excitation_for(config, test, channel)
+        result.excitations[f"{test.path.value}/{channel}"] = excitation
+        if recordings is None:
+            recording = simulate(config, test, channel, excitation)
+        else:
+            recording = recordings[(test.path, channel)]
+        df = describing_functions(
+            recording.input, recording.output, excitation.table, sample_rate_hz=config.rate_hz,
+            input_kind=recording.input_kind, output_kind=recording.output_kind,
+            as_input_kind=path_signals(test.path, channel).compare_as,
+            as_output_kind=path_signals(test.path, channel).compare_as,
+        )
+        key = f"{test.path.value}/{channel}"
+        if config.correct_command_delay and test.path is not IdentPath.CUEING:
+            df = remove_delay(df, tau1_s)
+        result.describing[key] = df
+        if test.path is IdentPath.PLATFORM and config.fit.enabled:
+            kind = _RESPONSE_KIND[path_signals(test.path, channel).compare_as]
+            result.fits[key] = fit_drive_logic(df, kind=kind, sample_rate_hz=config.rate_hz, delay_s=tau1_s,
+                                               delay_removed=config.correct_command_delay)
+        report(f"{done}/{len(channels)} {key} done")
     for channel in CHANNELS:
         total, cueing = (result.describing.get(f"{p}/{channel}") for p in ("total", "cueing"))
         if total is not None and cueing is not None:

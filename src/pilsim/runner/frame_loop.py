@@ -13,21 +13,24 @@ runs over it (if it is not in the loop: :func:`pilsim.runner.kernels.motion_rows
 logged and kept in memory (:class:`~pilsim.runner.columns.Columns`). Log times: what was decided
 for a frame at its start, the states after its step at its end.
 
-The log is finished on every exit path: normal end, divergence, an exception and Ctrl-C.
+The log is finished on every exit path: normal end, divergence, an exception, Ctrl-C and SIGTERM
+(:class:`~pilsim.errors.Terminated`). A log that cannot be written (a full disk) ends the run as
+failed with reason ``log_write_failed``; the file then ends after its last chunk written whole.
 """
 
 from __future__ import annotations
 
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
 
 from pilsim.cueing.records import CueingOutput
 from pilsim.disturbance.records import GustLoads, WakeDiagnostics
-from pilsim.errors import SimulationDiverged
+from pilsim.errors import LogWriteError, SimulationDiverged, Terminated
 from pilsim.fields import frame_from_row, layout
 from pilsim.flight.state_io import RAW_PROPERTIES, AircraftRow, aircraft_row
 from pilsim.perception import PerceivedCues
@@ -190,11 +193,13 @@ def run_frames(
     def work(first: int, n: int) -> None:
         m, error = (n, None) if in_loop else motion.rows(columns, first, n, dt_s)
         if writer is not None and m:
-            writer.write(first, m)
+            with _log_writes():
+                writer.write(first, m)
         columns.frames = first + m
         if writer is not None and columns.frames - flushed[0] >= flush_frames:
             # A killed run keeps what was flushed: at most flush_interval_s is lost.
-            writer.flush()
+            with _log_writes():
+                writer.flush()
             flushed[0] = columns.frames
         if error is not None:
             raise error
@@ -232,42 +237,62 @@ def run_frames(
             if done - first == chunk_frames:
                 sink.put(first, chunk_frames)
                 first = done
-    except SimulationDiverged as exc:
-        status, reason, detail = RunStatus.DIVERGED, exc.reason, exc.detail
-    except KeyboardInterrupt:
-        status, reason, detail = RunStatus.INTERRUPTED, "keyboard_interrupt", "stopped by Ctrl-C"
-    except Exception as exc:  # noqa: BLE001 - any failure after start must still close the log
-        status, reason, detail = RunStatus.FAILED, type(exc).__name__, str(exc)
-        trace = traceback.format_exc()
+    except (Exception, KeyboardInterrupt) as exc:  # noqa: BLE001 - any way out after start must close the log
+        status, reason, detail, trace = _stopped_by(exc)
     finally:
         try:
             try:
                 sink.put(first, done - first)
             finally:
                 sink.close()
-        except SimulationDiverged as exc:
-            if status is RunStatus.COMPLETED:
-                status, reason, detail = RunStatus.DIVERGED, exc.reason, exc.detail
         except Exception as exc:  # noqa: BLE001 - the log is closed below either way
             if status is RunStatus.COMPLETED:
-                status, reason, detail = RunStatus.FAILED, type(exc).__name__, str(exc)
-                trace = traceback.format_exc()
+                status, reason, detail, trace = _stopped_by(exc)
         finally:
             if writer is not None:
                 try:
-                    writer.finish()
-                except RuntimeError as exc:
+                    with _log_writes():
+                        writer.finish()
+                except LogWriteError as exc:
+                    # After a failed write the summary cannot be written either: the first
+                    # failure is the reason, and the log ends after its last good chunk.
                     if status is RunStatus.COMPLETED:
-                        status, reason, detail = RunStatus.FAILED, "log", str(exc)
+                        status, reason, detail, trace = _stopped_by(exc)
     wall = wall_clock() - start
     metrics: dict[str, Any] = {"pilot": {"kind": type(pipe.pilot).__name__}}
     if live is not None:
-        metrics["pilot"].update(packets=live.packets, malformed=live.malformed, fallbacks=live.fallbacks)
+        metrics["pilot"].update(packets=live.packets, malformed=live.malformed, dropped=live.dropped,
+                                 throttled=live.throttled, fallbacks=live.fallbacks)
     frames = columns.frames
     result = RunResult(status=status, reason=reason, detail=detail, frames=frames, sim_time_s=frames * dt_s,
                        wall_time_s=wall, pacing=pacer.summary() if pacer is not None else None,
                        stage_metrics=metrics, traceback=trace)
     return result, columns
+
+
+@contextmanager
+def _log_writes() -> Iterator[None]:
+    """Turn any failure of the log's writer (full disk, the log process gone) into LogWriteError."""
+    try:
+        yield
+    except LogWriteError:
+        raise
+    except (OSError, RuntimeError, ValueError) as exc:
+        text = f"{exc.strerror}" if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise LogWriteError(f"cannot write the log: {text}") from exc
+
+
+def _stopped_by(exc: BaseException) -> tuple[RunStatus, str, str, str | None]:
+    """Status, reason, detail and traceback (None where it tells nothing) of a run ended by ``exc``."""
+    if isinstance(exc, SimulationDiverged):
+        return RunStatus.DIVERGED, exc.reason, exc.detail, None
+    if isinstance(exc, Terminated):
+        return RunStatus.INTERRUPTED, "terminated", "stopped by SIGTERM", None
+    if isinstance(exc, KeyboardInterrupt):
+        return RunStatus.INTERRUPTED, "keyboard_interrupt", "stopped by Ctrl-C", None
+    if isinstance(exc, LogWriteError):
+        return RunStatus.FAILED, "log_write_failed", str(exc), None
+    return RunStatus.FAILED, type(exc).__name__, str(exc), "".join(traceback.format_exception(exc))
 
 
 def _check_decision(pipe: Pipeline, code: int, aircraft: np.ndarray, k: int) -> None:

@@ -133,8 +133,10 @@ def _serve(fd: int, commands: int, acks: int, config: RecordConfig, records: Seq
            metadata: dict[str, dict[str, str]], columns: Columns) -> int:
     """The child's loop: one command per line; on end of input (the parent died) finish too."""
     ack = os.fdopen(acks, "wb", buffering=0)
-    with os.fdopen(fd, "wb") as stream, os.fdopen(commands, "rb") as lines:
-        try:
+    try:
+        # Closing the file is inside: on a full disk its last flush fails too, and that is
+        # reported like any other failure, not printed.
+        with os.fdopen(fd, "wb") as stream, os.fdopen(commands, "rb") as lines:
             writer = FramesWriter(stream, config, records=records, start_time_ns=start_time_ns)
             for name, data in metadata.items():
                 writer.add_metadata(name, data)
@@ -148,10 +150,10 @@ def _serve(fd: int, commands: int, acks: int, config: RecordConfig, records: Seq
                 elif kind == b"x":
                     break
             writer.finish()
-        except BaseException as exc:  # noqa: BLE001 - the parent reports it
-            ack.write(f"{type(exc).__name__}: {exc}".encode())
-            ack.close()
-            return 1
+    except BaseException as exc:  # noqa: BLE001 - the parent reports it
+        ack.write(f"{type(exc).__name__}: {exc}".encode())
+        ack.close()
+        return 1
     ack.write(b"ok")
     ack.close()
     return 0

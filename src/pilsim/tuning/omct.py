@@ -38,6 +38,7 @@ Each frequency is a separate run from rest: settling, then a window of whole per
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -211,12 +212,22 @@ def omct_point(
     return OmctPoint(float(omega_radps), float(amplitude), complex(h), float(noise))
 
 
-def run_omct(cueing: CueingConfig, platform: PlatformConfig, settings: OmctSettings) -> list[OmctTestResult]:
-    """Every configured test at every configured frequency, in the order of ``settings.tests``."""
+def run_omct(cueing: CueingConfig, platform: PlatformConfig, settings: OmctSettings, *,
+             progress: Callable[[str], None] | None = None) -> list[OmctTestResult]:
+    """Every configured test at every configured frequency, in the order of ``settings.tests``.
+
+    ``progress`` is called with one line as each test frequency is done.
+    """
+    total = len(settings.tests) * len(settings.frequencies_radps)
+    report = progress or (lambda line: None)
     results = []
     for name in settings.tests:
         test = OMCT_TESTS[name]
-        points = tuple(omct_point(cueing, platform, test, w, settings) for w in settings.frequencies_radps)
+        points = []
+        for w in settings.frequencies_radps:
+            points.append(omct_point(cueing, platform, test, w, settings))
+            report(f"{len(results) * len(settings.frequencies_radps) + len(points)}/{total} {name} at {w:g} rad/s")
+        points = tuple(points)
         omega = np.array([p.omega_radps for p in points])
         df = DescribingFunction.from_response(
             omega / (2.0 * math.pi), np.array([p.response for p in points]),
