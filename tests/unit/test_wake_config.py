@@ -57,9 +57,9 @@ def test_toml_shaped_input_with_alternatives_and_gust_array():
 @pytest.mark.parametrize(
     ("data", "expected"),
     [
-        ({"generator": {"mass_kg": -1.0}}, "generator.mass_kg: Input should be greater than 0"),
-        ({"generator": {"span_m": 0.0}}, "generator.span_m: Input should be greater than 0"),
-        ({"follower": {"span_m": -34.0}}, "follower.span_m: Input should be greater than 0"),
+        ({"generator": {"mass_kg": -1.0}}, "generator.mass_kg: Input should be greater than or equal to 1"),
+        ({"generator": {"span_m": 0.0}}, "generator.span_m: Input should be greater than or equal to 0.1"),
+        ({"follower": {"span_m": -34.0}}, "follower.span_m: Input should be greater than or equal to 0.01"),
         ({"generator": {"calibrated_airspeed_kt": 250.0, "true_airspeed_mps": 150.0}},
          "generator.true_airspeed_mps: give either calibrated_airspeed_kt or true_airspeed_mps, not both"),
         ({"generator": {"air_density_kgpm3": 1.0}}, "generator.calibrated_airspeed_kt: a calibrated airspeed needs altitude_ft"),

@@ -68,20 +68,20 @@ class HighPassConfig(ConfigModel):
     """
 
     order: int = Field(3, ge=1, le=3, description="Filter order n, 1-3.")
-    gain: float = Field(1.0, ge=0.0, description="Filter gain K (dimensionless).")
+    gain: float = Field(1.0, ge=0.0, le=1000.0, description="Filter gain K (dimensionless).")
     coefficients: tuple[float, ...] | None = Field(
         (6.0, 10.0, 2.0),
         description="Denominator coefficients (a_{n-1}, ..., a_0) in rad/s, (rad/s)^2, (rad/s)^3; "
         "all > 0 and Hurwitz-stable.",
     )
     break_frequency_hz: float | None = Field(
-        None, gt=0.0, description="Break frequency ω_b/2π of the first- or second-order section, Hz."
+        None, gt=0.0, le=1000.0, description="Break frequency ω_b/2π of the first- or second-order section, Hz."
     )
     damping: float | None = Field(
-        None, gt=0.0, description="Damping ratio ζ of the second-order section (order >= 2), 1."
+        None, gt=0.0, le=100.0, description="Damping ratio ζ of the second-order section (order >= 2), 1."
     )
     first_order_break_frequency_hz: float | None = Field(
-        None, gt=0.0, description="Break frequency ω_1/2π of the first-order section (order 3), Hz."
+        None, gt=0.0, le=1000.0, description="Break frequency ω_1/2π of the first-order section (order 3), Hz."
     )
 
     @model_validator(mode="before")
@@ -121,6 +121,9 @@ class HighPassConfig(ConfigModel):
             )
         if not all(a > 0.0 for a in value):
             raise ValueError(f"all coefficients must be > 0 for a stable filter, got {value}")
+        if max(value) > 1e12:
+            # Poles far beyond any frame rate: their discretisation overflows.
+            raise ValueError(f"coefficients above 1e12 are out of range, got {value}")
         if len(value) == 3 and not value[0] * value[1] > value[2]:
             raise ValueError(
                 f"unstable filter: Hurwitz condition a_2*a_1 > a_0 fails for {value} "
@@ -208,13 +211,13 @@ class AngularHighPassConfig(HighPassConfig):
         "all > 0 and Hurwitz-stable.",
     )
     break_frequency_hz: float | None = Field(
-        0.2, gt=0.0, description="Break frequency ω_b/2π of the first- or second-order section, Hz."
+        0.2, gt=0.0, le=1000.0, description="Break frequency ω_b/2π of the first- or second-order section, Hz."
     )
     damping: float | None = Field(
-        1.0, gt=0.0, description="Damping ratio ζ of the second-order section (order >= 2), 1."
+        1.0, gt=0.0, le=100.0, description="Damping ratio ζ of the second-order section (order >= 2), 1."
     )
     first_order_break_frequency_hz: float | None = Field(
-        0.03, gt=0.0, description="Break frequency ω_1/2π of the first-order section (order 3), Hz."
+        0.03, gt=0.0, le=1000.0, description="Break frequency ω_1/2π of the first-order section (order 3), Hz."
     )
 
 
@@ -311,14 +314,14 @@ class TiltConfig(ConfigModel):
 
     enabled: bool = Field(True, description="Use tilt coordination.")
     lowpass_order: int = Field(2, ge=1, le=2, description="Order of the tilt low-pass, 1 or 2.")
-    break_frequency_hz: float = Field(0.2, gt=0.0, description="Low-pass break frequency, Hz.")
-    damping: float = Field(1.0, gt=0.0, description="Low-pass damping ratio (order 2), 1.")
+    break_frequency_hz: float = Field(0.2, gt=0.0, le=1000.0, description="Low-pass break frequency, Hz.")
+    damping: float = Field(1.0, gt=0.0, le=100.0, description="Low-pass damping ratio (order 2), 1.")
     roll_rate_limit_degps: float = Field(3.0, gt=0.0, description="Tilt roll-rate limit, deg/s.")
     pitch_rate_limit_degps: float = Field(2.5, gt=0.0, description="Tilt pitch-rate limit, deg/s.")
     roll_limit_deg: float = Field(20.0, gt=0.0, le=90.0, description="Tilt roll-angle limit, deg.")
     pitch_limit_deg: float = Field(20.0, gt=0.0, le=90.0, description="Tilt pitch-angle limit, deg.")
     smoothing_hz: float = Field(
-        2.0, ge=0.0, description="Break frequency of the smoothing after the rate limiter, Hz (0: none)."
+        2.0, ge=0.0, le=1000.0, description="Break frequency of the smoothing after the rate limiter, Hz (0: none)."
     )
 
     @property

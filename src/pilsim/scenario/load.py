@@ -76,7 +76,7 @@ def validate_model(model: type[ModelT], data: dict[str, Any], *, source: str) ->
     try:
         return model.model_validate_json(payload)
     except ValidationError as exc:
-        raise ConfigError(f"{source}: {format_validation_error(exc, data)}") from None
+        raise ConfigError(f"{source}: {format_validation_error(exc, data, model)}") from None
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -2,24 +2,26 @@
 
 from __future__ import annotations
 
+import typing
 from typing import Any
 
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 __all__ = ["format_validation_error"]
 
 
-def format_validation_error(exc: ValidationError, data: dict[str, Any]) -> str:
+def format_validation_error(exc: ValidationError, data: dict[str, Any], model: type[BaseModel] | None = None) -> str:
     """Turn the first error of a pydantic ``ValidationError`` into ``key: problem``.
 
     Union tags that pydantic puts in the location (``pilot.inputs[0].doublet.amplitude``) are
-    dropped so that the key is the one the user wrote.
+    dropped so that the key is the one the user wrote (reliably when ``model``, the validated
+    model, is given).
     """
     errors = exc.errors()
     # A NaN or inf given where a union also allows an integer fails both members; the member
     # that says why (not finite) is the one to report.
     error = next((e for e in errors if e["type"] == "finite_number"), errors[0])
-    key = _dotted_key(error["loc"], data)
+    key = _dotted_key(error["loc"], data, model)
     message = error["msg"]
     if message.startswith("Value error, "):
         message = message[len("Value error, "):]
@@ -44,9 +46,28 @@ def format_validation_error(exc: ValidationError, data: dict[str, Any]) -> str:
     return f"{key or '<top level>'}: {message}{suffix}"
 
 
-def _dotted_key(loc: tuple, data: Any) -> str:
+def _models_in(annotation: Any) -> tuple[type[BaseModel], ...]:
+    """The configuration models a field's annotation can hold (through unions, tuples, dicts)."""
+    found: list[type[BaseModel]] = []
+    stack = [annotation]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, type) and issubclass(item, BaseModel):
+            found.append(item)
+        else:
+            stack.extend(typing.get_args(item))
+    return tuple(found)
+
+
+def _dotted_key(loc: tuple, data: Any, model: type[BaseModel] | None) -> str:
+    """The key of an error's location as the user wrote it.
+
+    pydantic puts the tag of a union member into the location (``geometry.parametric``); with
+    the model known, a location item that is neither a field nor a key of the data is such a tag.
+    """
     parts: list[str] = []
     node = data
+    candidates = (model,) if model is not None else ()
     last = len(loc) - 1
     for index, item in enumerate(loc):
         if isinstance(item, int):
@@ -55,9 +76,14 @@ def _dotted_key(loc: tuple, data: Any) -> str:
             continue
         if item == "[key]":
             continue  # pydantic marks a bad dict key this way; the key itself is already named
-        if isinstance(node, dict) and item not in node and (index < last or item in node.values()):
-            continue  # a union tag pydantic adds to the location, not a key the user wrote
+        fields = [m.model_fields[item] for m in candidates if item in m.model_fields]
+        written = isinstance(node, dict) and item in node
+        if model is not None and not fields and not written:
+            continue  # a union tag
+        if model is None and isinstance(node, dict) and not written and (index < last or item in node.values()):
+            continue  # a union tag, guessed without the model
+        if fields:
+            candidates = tuple(m for f in fields for m in _models_in(f.annotation))
         parts.append(("." if parts else "") + str(item))
         node = node.get(item) if isinstance(node, dict) else None
     return "".join(parts)
-

@@ -58,7 +58,7 @@ class Scenario(ConfigModel):
             # Through JSON, as a file's tables are, so strictness and ranges are the file's.
             simulation = SimulationConfig.model_validate_json(json.dumps(data))
         except ValidationError as exc:
-            raise ConfigError(f"simulation.{format_validation_error(exc, data)}") from None
+            raise ConfigError(f"simulation.{format_validation_error(exc, data, SimulationConfig)}") from None
         return self.model_copy(update={"simulation": simulation})
 
     def resolved(self) -> dict:

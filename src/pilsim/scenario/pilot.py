@@ -111,12 +111,12 @@ class ChannelConfig(ConfigModel):
     """
 
     enabled: bool = Field(True, description="Whether the pilot closes this loop.")
-    gain: float = Field(description="K_p: control deflection per rad of error (sign included).")
+    gain: float = Field(ge=-1000.0, le=1000.0, description="K_p: control deflection per rad of error (sign included).")
     lead_s: float = Field(0.5, ge=0.0, le=10.0, description="T_L, lead time constant, s.")
     lag_s: float = Field(0.05, ge=0.0, le=10.0, description="T_I, lag time constant, s.")
     delay_s: float = Field(0.2, ge=0.0, le=1.0, description="tau, effective time delay, s (ref. 0.1-0.2 s).")
     neuromuscular_lag_s: float = Field(0.1, ge=0.0, le=1.0, description="T_N, neuromuscular lag, s (ref. ~0.1 s).")
-    neuromuscular_frequency_radps: float = Field(12.0, gt=0.0, le=100.0, description="omega_N, rad/s (ref. 10-16 rad/s).")
+    neuromuscular_frequency_radps: float = Field(12.0, ge=0.1, le=100.0, description="omega_N, rad/s (ref. 10-16 rad/s).")
     neuromuscular_damping: float = Field(0.3, gt=0.0, le=2.0, description="zeta_N of the neuromuscular mode.")
     remnant_std: float = Field(0.0, ge=0.0, le=0.5, description="Standard deviation of the remnant, normalised deflection.")
     remnant_bandwidth_hz: float = Field(1.0, gt=0.0, le=20.0, description="First-order bandwidth of the remnant noise, Hz.")
@@ -125,11 +125,20 @@ class ChannelConfig(ConfigModel):
         description="Weight of the perceived simulator rate in the error, s (0: no motion feedback).",
     )
 
+    @field_validator("lead_s", "lag_s", "neuromuscular_lag_s")
+    @classmethod
+    def _zero_or_resolvable(cls, value: float) -> float:
+        # 1/T enters the discretised model: a time constant of 1e-300 s overflows it, while
+        # anything below a microsecond acts as none at any frame rate.
+        if 0.0 < value < 1e-6:
+            raise ValueError(f"must be 0 (none) or at least 1e-6 s (got {value!r})")
+        return value
+
 
 class RollChannelConfig(ChannelConfig):
     """``[pilot.roll]``: bank-angle hold with aileron (wings level by default)."""
 
-    gain: float = Field(2.0, description="K_p, aileron per rad of bank error (positive: aileron rolls right).")
+    gain: float = Field(2.0, ge=-1000.0, le=1000.0, description="K_p, aileron per rad of bank error (positive: aileron rolls right).")
     lead_s: float = Field(1.0, ge=0.0, le=10.0, description="T_L, lead time constant, s (roll needs lead: K/s^2-like plant).")
     target_bank_deg: float = Field(0.0, ge=-60.0, le=60.0, description="Bank angle held, deg.")
 
@@ -144,7 +153,7 @@ class PitchMode(str, Enum):
 class PitchChannelConfig(ChannelConfig):
     """``[pilot.pitch]``: pitch-attitude hold (trim attitude) or altitude hold with elevator."""
 
-    gain: float = Field(-2.0, description="K_p, elevator per rad of pitch error (negative: elevator pitches down).")
+    gain: float = Field(-2.0, ge=-1000.0, le=1000.0, description="K_p, elevator per rad of pitch error (negative: elevator pitches down).")
     mode: PitchMode = Field(PitchMode.ATTITUDE, description="attitude or altitude.")
     altitude_gain_radpm: float = Field(
         0.002, ge=0.0, le=0.05, description="Altitude mode: pitch target per m of altitude error, rad/m."
@@ -161,7 +170,7 @@ class YawMode(str, Enum):
 class YawChannelConfig(ChannelConfig):
     """``[pilot.yaw]``: yaw damping (yaw rate to zero) or heading hold with rudder."""
 
-    gain: float = Field(-1.0, description="K_p, rudder per rad (damper: per rad/s) of error (negative: rudder yaws left).")
+    gain: float = Field(-1.0, ge=-1000.0, le=1000.0, description="K_p, rudder per rad (damper: per rad/s) of error (negative: rudder yaws left).")
     mode: YawMode = Field(YawMode.DAMPER, description="damper or heading.")
     lead_s: float = Field(0.0, ge=0.0, le=10.0, description="T_L, lead time constant, s.")
 

@@ -55,13 +55,21 @@ class ServoMode(Enum):
     """One servo per leg; leg accelerations are mapped to pose accelerations by the Jacobian."""
 
 
-Positive = Annotated[float, Field(gt=0.0)]
-AngleLimitDeg = Annotated[float, Field(gt=0.0, lt=90.0)]
+# Ranges wide enough for any motion system, narrow enough that no product of them overflows
+# and no joint layout collapses onto a point: the key at fault is then the one named.
+Length = Annotated[float, Field(ge=1e-3, le=100.0)]
+"""A size of the hexapod (radius, height, leg length), m."""
+Coordinate = Annotated[float, Field(ge=-100.0, le=100.0)]
+"""A joint or sensor coordinate, m."""
+Positive = Annotated[float, Field(ge=1e-6, le=1e6)]
+"""A positive limit or rate (units of the key)."""
+AngleLimitDeg = Annotated[float, Field(ge=1e-3, lt=90.0)]
 Fraction = Annotated[float, Field(gt=0.0, lt=1.0)]
-Vec3 = tuple[float, float, float]
+Vec3 = tuple[Coordinate, Coordinate, Coordinate]
 Joints = Annotated[tuple[Vec3, ...], Field(min_length=6, max_length=6)]
 Positive3 = tuple[Positive, Positive, Positive]
-Positive6 = tuple[Positive, Positive, Positive, Positive, Positive, Positive]
+NaturalFrequency6 = tuple[(Annotated[float, Field(ge=1e-3, le=1000.0)],) * 6]
+Damping6 = tuple[(Annotated[float, Field(ge=1e-3, le=100.0)],) * 6]
 FeedForward = Annotated[float, Field(ge=0.0, le=5.0)]
 Fraction6 = tuple[FeedForward, FeedForward, FeedForward, FeedForward, FeedForward, FeedForward]
 
@@ -69,10 +77,10 @@ Fraction6 = tuple[FeedForward, FeedForward, FeedForward, FeedForward, FeedForwar
 class _StrokeConfig(ConfigModel):
     """Actuator stroke, shared by both geometry forms."""
 
-    leg_min_length_m: Positive = Field(
+    leg_min_length_m: Length = Field(
         default=2.20, description="Joint-to-joint length of a fully retracted actuator, m."
     )
-    leg_max_length_m: Positive = Field(
+    leg_max_length_m: Length = Field(
         default=3.95, description="Joint-to-joint length of a fully extended actuator, m."
     )
 
@@ -111,8 +119,8 @@ class ParametricGeometryConfig(_StrokeConfig):
     20° pair separations, neutral height 2.80 m, legs 2.20–3.95 m (1.75 m stroke).
     """
 
-    base_radius_m: Positive = Field(default=1.80, description="Radius of the base joint circle, m.")
-    upper_radius_m: Positive = Field(
+    base_radius_m: Length = Field(default=1.80, description="Radius of the base joint circle, m.")
+    upper_radius_m: Length = Field(
         default=1.00, description="Radius of the upper (moving) joint circle, m."
     )
     base_pair_separation_deg: float = Field(
@@ -127,7 +135,7 @@ class ParametricGeometryConfig(_StrokeConfig):
         lt=120.0,
         description="Angle between the two joints of an upper pair, deg.",
     )
-    neutral_height_m: Positive = Field(
+    neutral_height_m: Length = Field(
         default=2.80,
         description="Height of the upper above the base joint plane in the neutral pose, m.",
     )
@@ -314,17 +322,18 @@ class DynamicsConfig(ConfigModel):
     command_delay_ms: float = Field(
         default=34.0,
         ge=0.0,
+        le=10000.0,
         description="Command-path delay τ1 (paper §3.1.3), ms; rounded to whole frames.",
     )
     servo_mode: ServoMode = Field(
         default=ServoMode.DOF,
         description='Drive logic per pose DOF ("dof") or per actuator ("actuator").',
     )
-    natural_frequency_hz: Positive6 = Field(
+    natural_frequency_hz: NaturalFrequency6 = Field(
         default=(1.1,) * 6,
         description="Position-loop natural frequency per DOF (surge…yaw) or per leg, Hz.",
     )
-    damping_ratio: Positive6 = Field(
+    damping_ratio: Damping6 = Field(
         default=(0.4,) * 6, description="Position-loop damping ratio per DOF or per leg, 1."
     )
     velocity_feedforward: Fraction6 = Field(
@@ -364,6 +373,7 @@ class SensorsConfig(ConfigModel):
     seat_delay_ms: float = Field(
         default=67.0,
         ge=0.0,
+        le=10000.0,
         description="Seat accelerometer delay τ2 (paper §3.1.2), ms; whole frames.",
     )
     seat_sample_rate_hz: Positive = Field(
@@ -373,6 +383,7 @@ class SensorsConfig(ConfigModel):
     seat_noise_mps2: float = Field(
         default=0.02,
         ge=0.0,
+        le=1000.0,
         description="Seat accelerometer white noise, standard deviation per axis, m/s².",
     )
 

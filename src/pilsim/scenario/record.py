@@ -31,7 +31,7 @@ class RecordConfig(ConfigModel):
     compression: Compression = Field(
         Compression.NONE, description="Chunk compression: none (default: the fastest), lz4 or zstd (smallest).")
     flush_interval_s: float = Field(
-        1.0, gt=0.0,
+        1.0, gt=0.0, le=3600.0,
         description="Simulated time between forced chunk flushes, s, so that a killed run keeps "
         "all but the last interval.",
     )

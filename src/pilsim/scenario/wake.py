@@ -102,15 +102,15 @@ class GeneratorConfig(ConfigModel):
     flight condition).
     """
 
-    mass_kg: float = Field(300000.0, gt=0.0, description="Generator mass, kg.")
-    span_m: float = Field(64.4, gt=0.0, description="Generator wing span, m.")
+    mass_kg: float = Field(300000.0, ge=1.0, le=1e7, description="Generator mass, kg.")
+    span_m: float = Field(64.4, ge=0.1, le=1000.0, description="Generator wing span, m.")
     calibrated_airspeed_kt: float | None = Field(
-        None, gt=0.0, le=600.0,
+        None, ge=1.0, le=600.0,
         description="Generator calibrated airspeed, kt (converted with the ISA at altitude_ft). "
         "Default 250 when true_airspeed_mps is not given.",
     )
     true_airspeed_mps: float | None = Field(
-        None, gt=0.0, le=400.0,
+        None, ge=0.5, le=400.0,
         description="Generator true airspeed, m/s (instead of calibrated_airspeed_kt).",
     )
     altitude_ft: float | None = Field(
@@ -303,17 +303,17 @@ class FollowerConfig(ConfigModel):
         "JSBSim aircraft's <metrics> at run time (spans of tail and fin scaled to keep their aspect "
         "ratios); the values below are then used only for what JSBSim does not give.",
     )
-    span_m: float = Field(34.32, gt=0.0, description="Wing span, m.")
-    wing_area_m2: float = Field(124.6, gt=0.0, description="Wing reference area, m^2.")
+    span_m: float = Field(34.32, ge=0.01, le=1000.0, description="Wing span, m.")
+    wing_area_m2: float = Field(124.6, ge=1e-3, le=1e5, description="Wing reference area, m^2.")
     wing_taper_ratio: float = Field(0.2, gt=0.0, le=1.0, description="Wing tip chord / root chord, 1.")
     wing_sweep_deg: float = Field(25.0, ge=0.0, lt=70.0, description="Wing quarter-chord sweep, deg.")
     wing_lift_slope_per_rad: float = Field(5.0, gt=0.0, le=8.0, description="Wing lift-curve slope, 1/rad.")
-    wing_x_m: float = Field(0.0, description="Wing aerodynamic centre ahead of the CG, m.")
-    wing_z_m: float = Field(0.8, description="Wing plane below the CG, m.")
+    wing_x_m: float = Field(0.0, ge=-1000.0, le=1000.0, description="Wing aerodynamic centre ahead of the CG, m.")
+    wing_z_m: float = Field(0.8, ge=-1000.0, le=1000.0, description="Wing plane below the CG, m.")
     wing_strips: int = Field(40, ge=2, le=1000, multiple_of=2, description="Strips across the wing span (even).")
 
-    h_tail_span_m: float = Field(14.35, gt=0.0, description="Horizontal tail span, m.")
-    h_tail_area_m2: float = Field(32.78, gt=0.0, description="Horizontal tail area, m^2.")
+    h_tail_span_m: float = Field(14.35, ge=0.01, le=1000.0, description="Horizontal tail span, m.")
+    h_tail_area_m2: float = Field(32.78, ge=1e-3, le=1e5, description="Horizontal tail area, m^2.")
     h_tail_taper_ratio: float = Field(0.25, gt=0.0, le=1.0, description="Horizontal tail taper ratio, 1.")
     h_tail_sweep_deg: float = Field(30.0, ge=0.0, lt=70.0, description="Horizontal tail quarter-chord sweep, deg.")
     h_tail_lift_slope_per_rad: float = Field(
@@ -321,17 +321,17 @@ class FollowerConfig(ConfigModel):
         description="Horizontal tail effective lift-curve slope, 1/rad (any downwash or "
         "dynamic-pressure factor included).",
     )
-    h_tail_arm_m: float = Field(17.0, gt=0.0, description="Horizontal tail aerodynamic centre aft of the CG, m.")
-    h_tail_z_m: float = Field(-1.0, description="Horizontal tail plane below the CG (negative: above), m.")
+    h_tail_arm_m: float = Field(17.0, ge=0.01, le=1000.0, description="Horizontal tail aerodynamic centre aft of the CG, m.")
+    h_tail_z_m: float = Field(-1.0, ge=-1000.0, le=1000.0, description="Horizontal tail plane below the CG (negative: above), m.")
     h_tail_strips: int = Field(20, ge=2, le=1000, multiple_of=2, description="Strips across the tail span (even).")
 
-    fin_height_m: float = Field(7.2, gt=0.0, description="Fin span (height from root to tip), m.")
-    fin_area_m2: float = Field(26.44, gt=0.0, description="Fin area, m^2.")
+    fin_height_m: float = Field(7.2, ge=0.01, le=1000.0, description="Fin span (height from root to tip), m.")
+    fin_area_m2: float = Field(26.44, ge=1e-3, le=1e5, description="Fin area, m^2.")
     fin_taper_ratio: float = Field(0.3, gt=0.0, le=1.0, description="Fin tip chord / root chord, 1.")
     fin_sweep_deg: float = Field(35.0, ge=0.0, lt=70.0, description="Fin quarter-chord sweep, deg.")
     fin_lift_slope_per_rad: float = Field(3.3, gt=0.0, le=8.0, description="Fin effective lift-curve slope (side force per sideslip), 1/rad.")
-    fin_arm_m: float = Field(16.0, gt=0.0, description="Fin aerodynamic centre aft of the CG, m.")
-    fin_root_z_m: float = Field(-1.9, description="Fin root below the CG (negative: above), m.")
+    fin_arm_m: float = Field(16.0, ge=0.01, le=1000.0, description="Fin aerodynamic centre aft of the CG, m.")
+    fin_root_z_m: float = Field(-1.9, ge=-1000.0, le=1000.0, description="Fin root below the CG (negative: above), m.")
     fin_strips: int = Field(10, ge=1, le=1000, description="Strips along the fin height.")
 
 
