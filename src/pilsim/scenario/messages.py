@@ -2,12 +2,23 @@
 
 from __future__ import annotations
 
+import json
+import re
 import typing
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-__all__ = ["format_validation_error"]
+__all__ = ["format_validation_error", "key_part"]
+
+_BARE = re.compile(r"[A-Za-z0-9_-]+")
+
+
+def key_part(name: object) -> str:
+    """One part of a dotted key as TOML writes it: bare, or quoted with escapes (so a key made of
+    control characters cannot break the one-line message)."""
+    text = str(name)
+    return text if _BARE.fullmatch(text) else json.dumps(text)
 
 
 def format_validation_error(exc: ValidationError, data: dict[str, Any], model: type[BaseModel] | None = None) -> str:
@@ -84,6 +95,6 @@ def _dotted_key(loc: tuple, data: Any, model: type[BaseModel] | None) -> str:
             continue  # a union tag, guessed without the model
         if fields:
             candidates = tuple(m for f in fields for m in _models_in(f.annotation))
-        parts.append(("." if parts else "") + str(item))
+        parts.append(("." if parts else "") + key_part(item))
         node = node.get(item) if isinstance(node, dict) else None
     return "".join(parts)

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from pilsim.scenario.messages import key_part
+
 __all__ = ["MAX_DEPTH", "TreeProblem", "bracket_overflow_key", "find_problem"]
 
 MAX_DEPTH = 24
@@ -54,7 +56,7 @@ def find_problem(data: Any) -> TreeProblem | None:
         if len(parts) > MAX_DEPTH:
             return TreeProblem(_shown(parts), f"nested deeper than {MAX_DEPTH} levels")
         if isinstance(node, dict):
-            children = [(value, [*parts, f".{name}"]) for name, value in node.items()]
+            children = [(value, [*parts, f".{key_part(name)}"]) for name, value in node.items()]
         elif isinstance(node, list):
             children = [(value, [*parts, f"[{index}]"]) for index, value in enumerate(node)]
         elif isinstance(node, (str, int, float, bool)):
@@ -65,6 +67,10 @@ def find_problem(data: Any) -> TreeProblem | None:
         # Reversed, so the first key of a table is looked at first (errors in file order).
         stack.extend(reversed(children))
     return None
+
+
+def _unquoted(key: str) -> str:
+    return key.strip().replace('"', "").replace("'", "")
 
 
 def bracket_overflow_key(text: str) -> str | None:
@@ -78,6 +84,21 @@ def bracket_overflow_key(text: str) -> str | None:
     line_start = True
     while i < n:
         c = text[i]
+        if depth == 0 and line_start and not c.isspace() and c != "#":
+            end = text.find("\n", i)
+            end = n if end < 0 else end
+            if c == "[":  # a [table] or [[array of tables]] header
+                table, key, i = _unquoted(text[i:end].strip("[] \t")), "", end
+                continue
+            j = i
+            while j < end and text[j] != "=":  # the key, quoted parts and all, up to its "="
+                if text[j] in "\"'":
+                    j = text.find(text[j], j + 1)
+                    if j < 0:
+                        return None
+                j += 1
+            key, line_start, i = _unquoted(text[i:j]), False, j + 1
+            continue
         if c in "\"'":
             quote = text[i:i + 3] if text[i:i + 3] in ('"""', "'''") else c
             end = i + len(quote)
@@ -91,23 +112,7 @@ def bracket_overflow_key(text: str) -> str | None:
             continue
         if c == "\n":
             line_start = True
-            i += 1
-            continue
-        if depth == 0 and line_start and c == "[":
-            end = text.find("\n", i)
-            table = text[i:end if end >= 0 else n].strip().strip("[]").strip()
-            key = ""
-            i = n if end < 0 else end
-            continue
-        if depth == 0 and line_start and not c.isspace():
-            end = text.find("=", i)
-            if end < 0:
-                return None
-            key = text[i:end].strip()
-            line_start = False
-            i = end + 1
-            continue
-        if c in "[{":
+        elif c in "[{":
             depth += 1
             if depth > MAX_DEPTH:
                 return ".".join(part for part in (table, key) if part) or None
