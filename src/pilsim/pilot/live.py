@@ -6,7 +6,7 @@ which is kept small, so a flood makes the kernel drop the excess instead of queu
 stale input), a datagram longer than ``max_datagram_bytes`` is dropped without being parsed,
 and datagrams from senders outside ``allowed_senders`` or packets without a valid MAVLink 2
 signature are dropped too. Every drop is counted, the kernel's included where it reports them
-(Linux ``SO_RXQ_OVFL``), and logged per frame on ``/pilot/live``.
+(Linux ``SO_MEMINFO``), and logged per frame on ``/pilot/live``.
 """
 
 from __future__ import annotations
@@ -30,9 +30,10 @@ from pilsim.pilot.signing import SignatureCheck
 from pilsim.scenario.pilot import LivePilotConfig
 from pilsim.signals import Controls
 
-# Linux reports the socket's cumulative count of datagrams dropped for a full receive buffer in
-# a control message when this option is on; Python's socket module has no name for it.
-_SO_RXQ_OVFL = getattr(socket, "SO_RXQ_OVFL", 40) if sys.platform.startswith("linux") else None
+# Linux gives a socket's memory figures, the count of datagrams dropped for a full receive
+# buffer last, through this option; Python's socket module has no name for it.
+_SO_MEMINFO = getattr(socket, "SO_MEMINFO", 55) if sys.platform.startswith("linux") else None
+_MEMINFO_DROPS = 8
 _RECEIVE_BUFFER_BYTES = 32768
 """Receive buffer asked for: with the kernel's bookkeeping, a few frames' budget of datagrams."""
 
@@ -80,10 +81,8 @@ def _bound_socket(config: LivePilotConfig) -> socket.socket:
     sock.setblocking(False)
     try:
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, _RECEIVE_BUFFER_BYTES)
-        if _SO_RXQ_OVFL is not None:
-            sock.setsockopt(socket.SOL_SOCKET, _SO_RXQ_OVFL, 1)
     except OSError:
-        pass  # the budget still bounds each frame; only the kernel's drops go uncounted
+        pass  # the budget still bounds each frame; only staleness in a flood grows
     return sock
 
 
@@ -116,8 +115,9 @@ class LiveMavlinkPilot:
                          else tuple(ipaddress.ip_network(s, strict=False) for s in config.allowed_senders))
         self._signatures = None if signing_key is None else SignatureCheck(signing_key)
         self._socket = _bound_socket(config)
-        self._buffer = bytearray(config.max_datagram_bytes)
-        self._control_size = socket.CMSG_SPACE(4) if _SO_RXQ_OVFL is not None else 0
+        # One byte more than the longest datagram taken: a datagram that fills it is too long.
+        self._buffer = bytearray(config.max_datagram_bytes + 1)
+        self._meminfo = _SO_MEMINFO
         self._values = {c: 0.0 for c in self._mapping}
         self._last_rx: float | None = None
         self._fallback = True
@@ -149,20 +149,19 @@ class LiveMavlinkPilot:
         """Read this frame's datagrams and return the current controls (neutral after a silence)."""
         for _ in range(self.config.max_datagrams_per_frame):
             try:
-                size, control, flags, sender = self._socket.recvmsg_into([self._buffer], self._control_size)
+                size, sender = self._socket.recvfrom_into(self._buffer)
             except (BlockingIOError, InterruptedError):
                 break
             except OSError:
                 self.malformed += 1
                 break
-            if control:
-                self._note_kernel_drops(control)
-            if flags & socket.MSG_TRUNC or not self._allowed(sender):
-                self._refused += 1  # too long: the kernel cut it; not parsed either way
+            if size > self.config.max_datagram_bytes or not self._allowed(sender):
+                self._refused += 1  # not parsed
                 continue
             self._take(bytes(memoryview(self._buffer)[:size]))
         else:
             self.throttled += 1
+        self._count_kernel_drops()
         silent = self._last_rx is None or self._clock() - self._last_rx > self.config.timeout_s
         if silent and not self._fallback:
             self.fallbacks += 1
@@ -180,11 +179,17 @@ class LiveMavlinkPilot:
             return False
         return any(address in network for network in self._senders)
 
-    def _note_kernel_drops(self, control: list) -> None:
-        for level, kind, data in control:
-            if level == socket.SOL_SOCKET and kind == _SO_RXQ_OVFL and len(data) >= 4:
-                # A running total since the socket was made.
-                self._kernel_drops = max(self._kernel_drops, struct.unpack("=I", data[:4])[0])
+    def _count_kernel_drops(self) -> None:
+        if self._meminfo is None:
+            return
+        try:
+            raw = self._socket.getsockopt(socket.SOL_SOCKET, self._meminfo, 64)
+        except OSError:
+            self._meminfo = None  # not on this kernel: stop asking
+            return
+        figures = struct.unpack(f"={len(raw) // 4}I", raw[: len(raw) // 4 * 4])
+        if len(figures) > _MEMINFO_DROPS:
+            self._kernel_drops = figures[_MEMINFO_DROPS]  # a running total since the socket was made
 
     def _take(self, datagram: bytes) -> None:
         for message in self._parse(datagram):
