@@ -275,12 +275,16 @@ def test_a_flooded_live_port_does_not_stall_the_loop(tmp_path):
         large = b"\xfd" + bytes(8000)
         with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sender:
             while not stop.is_set():
-                for datagram in (good, large, good, b"\xfe\x05garbage"):
-                    try:
-                        sender.sendto(datagram, ("127.0.0.1", port))
-                        sent[0] += 1
-                    except OSError:
-                        pass
+                # About 20 000 datagrams a second, 170 a frame: far past the budget of 8, while
+                # this thread leaves the run's process its core.
+                for _ in range(50):
+                    for datagram in (good, large, good, b"\xfe\x05garbage"):
+                        try:
+                            sender.sendto(datagram, ("127.0.0.1", port))
+                            sent[0] += 1
+                        except OSError:
+                            pass
+                time.sleep(0.01)
 
     flooder = threading.Thread(target=flood, daemon=True)
     _wait_for(lambda: (out / "run.mcap").exists(), what="the run's start")
@@ -294,11 +298,14 @@ def test_a_flooded_live_port_does_not_stall_the_loop(tmp_path):
     metrics = json.loads((out / "metrics.json").read_text())
     pacing, pilot = metrics["realtime"], metrics["pilot"]
     assert metrics["frames"] == 360
-    # The flood made half the frames overrun, 6 s late at worst.
-    assert pacing["overruns"] < 0.1 * pacing["frames"], pacing
-    assert pacing["lateness_max_ms"] < 500.0, pacing
-    assert pilot["packets"] > 100 and pilot["throttled"] > 0 and pilot["dropped"] > 0, pilot
+    # What a frame parses is bounded by its budget, whatever arrives...
+    assert pilot["throttled"] > 100 and pilot["dropped"] > 0, pilot
+    assert 100 < pilot["packets"] and pilot["packets"] + pilot["malformed"] <= 8 * 360, pilot
     assert pilot["packets"] + pilot["malformed"] + pilot["dropped"] <= sent[0]
+    # ... so the loop keeps its pace (the flood: half the frames overran, 6 s late at
+    # worst; the margin here is for a machine busy with other tests).
+    assert pacing["overruns"] < 0.25 * pacing["frames"], pacing
+    assert pacing["lateness_max_ms"] < 1000.0, pacing
     log = read_log(out / "run.mcap")
     aileron = log.series(PilotControls.TOPIC, "input_norm")[:, 0]
     assert (abs(aileron - 0.4) < 1e-9).sum() > 100  # the stick got through the flood

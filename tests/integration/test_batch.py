@@ -194,3 +194,28 @@ def test_a_dying_worker_fails_its_run_only(local_batch, tmp_path):
     assert [r["status"] for r in rows] == ["completed", "failed", "completed", "completed"]
     assert rows[1]["reason"] == "worker_crashed"
     assert outcome.statuses == {"completed": 3, "failed": 1}
+
+
+def _complete(spec, out_dir):
+    return write_record(spec, out_dir, {"status": "completed", "frames": 1}, elapsed_s=0.0, worker="test")
+
+
+def test_a_pool_that_breaks_between_two_runs_is_renewed(local_batch, tmp_path):
+    # A worker that dies after the last results came in makes the next submit raise at once.
+    from concurrent.futures.process import BrokenProcessPool
+
+    sweep, _, _ = local_batch
+    plan = expand_sweep(load_sweep(sweep))
+    with ProcessPoolBackend(2, run=_complete) as backend:
+        real, calls = backend._pool.submit, []
+
+        def breaking(*args, **kwargs):
+            calls.append(1)
+            if len(calls) == 3:
+                raise BrokenProcessPool("a child process terminated abruptly")
+            return real(*args, **kwargs)
+
+        backend._pool.submit = breaking
+        outcome = run_batch(plan, tmp_path / "renewed", backend)
+    assert outcome.statuses == {"completed": 4}
+    assert [r["status"] for r in _rows(tmp_path / "renewed" / "results.csv")] == ["completed"] * 4

@@ -87,16 +87,18 @@ class ProcessPoolBackend:
         suspects: deque[RunSpec] = deque()
         crashes: Counter[str] = Counter()
         while pending or suspects or self._running:
+            broken = False
             if suspects:
                 if not self._running:
-                    spec = suspects.popleft()
-                    self._running[self._pool.submit(self._run, spec, out_dir)] = spec
+                    broken = not self._submit(suspects, out_dir)
             else:
-                while pending and len(self._running) < self.workers:
-                    spec = pending.popleft()
-                    self._running[self._pool.submit(self._run, spec, out_dir)] = spec
+                while pending and len(self._running) < self.workers and not broken:
+                    broken = not self._submit(pending, out_dir)
+            if broken:
+                # A worker died after the last results came in: the pool refuses new runs.
+                yield from self._recover(suspects, crashes)
+                continue
             done, _ = wait(self._running, return_when=FIRST_COMPLETED)
-            broken = False
             for future in done:
                 spec = self._running.pop(future)
                 try:
@@ -109,11 +111,23 @@ class ProcessPoolBackend:
             if broken:
                 yield from self._recover(suspects, crashes)
 
+    def _submit(self, queue: deque, out_dir: str) -> bool:
+        """Start the first run of ``queue``; False (the run left queued) when the pool is broken."""
+        try:
+            future = self._pool.submit(self._run, queue[0], out_dir)
+        except BrokenProcessPool:
+            return False
+        self._running[future] = queue.popleft()
+        return True
+
     def _recover(self, suspects: deque, crashes: Counter) -> Iterator[tuple[RunSpec, dict[str, Any]]]:
         # A dead worker breaks the whole pool: every run in flight is lost with it. Each is tried
         # again alone in a new pool; a run whose worker dies while it runs alone, or that was in
         # flight at _MAX_CRASHES crashes, is the cause and is recorded as failed.
         alone = len(self._running) == 1
+        # A broken pool fails every run in flight at once; a run that was just finishing still
+        # finishes (then its result counts), so wait for each to settle either way.
+        wait(self._running, timeout=_STOP_TIMEOUT_S)
         lost = []
         for future, spec in self._running.items():
             if future.done() and future.exception() is None:
