@@ -130,6 +130,16 @@ def test_recorded_csv_gives_the_same_result(tmp_path):
     config_file.write_text("rate_hz = 100.0\n" + text)
     bad = CliRunner().invoke(main, ["identify", str(config_file), "--out", str(tmp_path / "bad")])
     assert bad.exit_code == 2 and ("whole number" in bad.output or "100 Hz" in bad.output), bad.output
+    # A NaN in the record: one line naming the column's key, nothing written.
+    config_file.write_text(text)
+    lines = data.read_text().splitlines()
+    lines[500] = lines[500].rsplit(",", 1)[0] + ",nan"
+    data.write_text("\n".join(lines) + "\n")
+    bad = CliRunner().invoke(main, ["identify", str(config_file), "--out", str(tmp_path / "bad")])
+    assert bad.exit_code == 2
+    assert bad.stderr.strip() == (f"pil: error: {config_file}: source.columns.platform.sway.output: {data}: "
+                                  "1 values are not finite (the first at sample 499: nan)")
+    assert not (tmp_path / "bad").exists()
 
 
 def test_frequencies_that_do_not_fit_the_window(tmp_path):

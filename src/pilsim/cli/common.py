@@ -70,7 +70,7 @@ def default_out_dir(prefix: str) -> Path:
     one folder name is checked once more here, so no name can put the output outside ``runs/``.
     """
     folder = Path("runs") / f"{prefix}-{datetime.now():%Y%m%d-%H%M%S}"
-    if folder.parent != Path("runs") or prefix in ("", ".", ".."):
+    if folder.parent != Path("runs"):
         raise bad_input(f"{prefix!r}: not a single folder name, so no output folder under runs/")
     return folder
 

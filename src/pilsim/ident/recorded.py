@@ -32,6 +32,8 @@ def read_recordings(config: IdentifyConfig, base_dir: Path) -> dict[tuple[IdentP
     """
     source = config.source
     path = base_dir / str(source.file)
+    if path.is_dir():
+        raise SetupError("source.file", f"{path}: is a folder, expected a data file")
     if not path.is_file():
         raise SetupError("source.file", f"{path}: file not found")
     table = _read_csv(path, source.time_column) if source.kind is SourceKind.CSV else None
@@ -49,6 +51,9 @@ def read_recordings(config: IdentifyConfig, base_dir: Path) -> dict[tuple[IdentP
             else:
                 time_s, u = _mcap_column(log, columns.input, f"{key}.input", path)
                 _, y = _mcap_column(log, columns.output, f"{key}.output", path)
+            for values, where in ((time_s, "source.time_column" if table is not None else f"{key}.input"),
+                                  (u, f"{key}.input"), (y, f"{key}.output")):
+                _check_finite(values, where, path)
             _check_rate(time_s, config.rate_hz, path)
             needed = excitation_for(config, test, channel).value.size
             if u.size < needed or y.size < needed:
@@ -108,6 +113,14 @@ def _mcap_column(log, spec: str, key: str, path: Path) -> tuple[np.ndarray, np.n
             raise SetupError(key, f"{path}: {topic}:{field_name} has no element {index}")
         values = values[:, int(index)]
     return log.times_s(topic), values
+
+
+def _check_finite(values: np.ndarray, key: str, path: Path) -> None:
+    # A NaN would spread through every DFT bin; an inf would be a describing function of inf.
+    bad = np.flatnonzero(~np.isfinite(values))
+    if bad.size:
+        raise SetupError(key, f"{path}: {bad.size} values are not finite (the first at sample {bad[0]}: "
+                              f"{float(values[bad[0]])!r})")
 
 
 def _check_rate(time_s: np.ndarray, rate_hz: float, path: Path) -> None:

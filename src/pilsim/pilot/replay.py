@@ -123,7 +123,7 @@ def read_csv(path: Path, config: ReplayPilotConfig) -> JoystickTrace:
         if bad.size:
             # A NaN would be interpolated into the stick for ever after; an inf pins it at full.
             raise SetupError("pilot.file", f"{path}: line {bad[0] + 2}: column {column!r} must be finite "
-                             f"(got {values[column][bad[0]]!r})")
+                             f"(got {float(values[column][bad[0]])!r})")
     raw = {c: values[a.field] for c, a in mapping.items()}
     return _trace(values[config.csv_time_column], raw, mapping, path)
 

@@ -128,6 +128,8 @@ def load_tuning(path: str | Path) -> TuningSetup:
             raise ConfigError(f"{path}: platform_df.{channel}.path: file {str(df_path)!r} not found") from None
         except IsADirectoryError:
             raise ConfigError(f"{path}: platform_df.{channel}.path: {str(df_path)!r} is a folder, not a file") from None
+        except RecursionError:
+            raise ConfigError(f"{path}: platform_df.{channel}.path: {df_path}: nested too deeply") from None
         except (OSError, UnicodeDecodeError, ValueError, IdentificationError) as exc:
             raise ConfigError(f"{path}: platform_df.{channel}.path: {df_path}: {exc}") from None
         name = source.channel or channel
