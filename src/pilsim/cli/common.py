@@ -136,11 +136,7 @@ def write_failed(path: Path, exc: OSError) -> click.exceptions.Exit:
 
 def write_text(path: Path, text: str) -> None:
     """Atomic write (its folder made if needed) whose failure is one line naming the file (exit 1)."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(path, text)
-    except OSError as exc:
-        raise write_failed(path, exc) from None
+    write_bytes(path, text.encode("utf-8"))
 
 
 def write_bytes(path: Path, data: bytes) -> None:

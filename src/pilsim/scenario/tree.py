@@ -13,7 +13,7 @@ from typing import Any
 
 from pilsim.scenario.messages import key_part
 
-__all__ = ["MAX_DEPTH", "TreeProblem", "bracket_overflow_key", "find_problem"]
+__all__ = ["MAX_DEPTH", "bracket_overflow_key", "find_problem"]
 
 MAX_DEPTH = 24
 """Deepest nesting of tables and arrays accepted in a configuration file."""
@@ -22,30 +22,13 @@ _KEY_SHOWN = 6
 """Parts of an over-deep key shown in a message (the rest is elided)."""
 
 
-class TreeProblem(ValueError):
-    """A key whose value cannot be used as configuration data.
-
-    Parameters
-    ----------
-    key : str
-        Dotted key (with ``[i]`` for array items), shortened when very deep.
-    problem : str
-        What is wrong.
-    """
-
-    def __init__(self, key: str, problem: str) -> None:
-        super().__init__(f"{key}: {problem}")
-        self.key = key
-        self.problem = problem
-
-
 def _shown(parts: list[str]) -> str:
     text = "".join(parts[:_KEY_SHOWN]).lstrip(".")
     return text + "…" if len(parts) > _KEY_SHOWN else text
 
 
-def find_problem(data: Any) -> TreeProblem | None:
-    """The first over-deep key or unsupported value of parsed data (None: the data is fine).
+def find_problem(data: Any) -> str | None:
+    """``key: problem`` of the first over-deep key or unsupported value of parsed data (None: fine).
 
     Values must be tables, arrays, strings, numbers or booleans; TOML dates and times have no
     place in a configuration.
@@ -54,7 +37,7 @@ def find_problem(data: Any) -> TreeProblem | None:
     while stack:
         node, parts = stack.pop()
         if len(parts) > MAX_DEPTH:
-            return TreeProblem(_shown(parts), f"nested deeper than {MAX_DEPTH} levels")
+            return f"{_shown(parts)}: nested deeper than {MAX_DEPTH} levels"
         if isinstance(node, dict):
             children = [(value, [*parts, f".{key_part(name)}"]) for name, value in node.items()]
         elif isinstance(node, list):
@@ -62,8 +45,7 @@ def find_problem(data: Any) -> TreeProblem | None:
         elif isinstance(node, (str, int, float, bool)):
             continue
         else:
-            return TreeProblem(_shown(parts) or "<top level>",
-                               f"unsupported TOML value {node!r} ({type(node).__name__})")
+            return f"{_shown(parts) or '<top level>'}: unsupported TOML value {node!r} ({type(node).__name__})"
         # Reversed, so the first key of a table is looked at first (errors in file order).
         stack.extend(reversed(children))
     return None
