@@ -7,6 +7,7 @@ within a pair, so a machine whose speed drifts during the measurement still give
 
 from __future__ import annotations
 
+import shutil
 import statistics
 import subprocess
 import sys
@@ -23,7 +24,11 @@ def pil_command(*args: str) -> list[str]:
     return [sys.executable, "-c", "from pilsim.cli import entry; entry()", *args]
 
 
-def _wall(command: Sequence[str]) -> float:
+def _wall(command: Sequence[str], fresh: Sequence[Path] = ()) -> float:
+    # A run refuses a folder that holds another run: it gets a new one, removed before the clock
+    # starts (rewriting an existing log would also cost its truncation and a file-system flush).
+    for folder in fresh:
+        shutil.rmtree(folder, ignore_errors=True)
     start = time.perf_counter()
     done = subprocess.run(command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                           check=False)
@@ -34,18 +39,20 @@ def _wall(command: Sequence[str]) -> float:
     return wall
 
 
-def time_pairs(a: Sequence[str], b: Sequence[str], *, pairs: int, warmup: int = 1) -> dict[str, Any]:
+def time_pairs(a: Sequence[str], b: Sequence[str], *, pairs: int, warmup: int = 1,
+               fresh: Sequence[Path] = ()) -> dict[str, Any]:
     """Wall seconds of commands ``a`` and ``b`` run in turn ``pairs`` times after ``warmup`` pairs.
 
-    Returns medians of A and B and the median of the per-pair ratio A/B, with min and max.
+    The folders ``fresh`` are removed before each run, outside its timing. Returns medians of A
+    and B and the median of the per-pair ratio A/B, with min and max.
     """
     for _ in range(warmup):
-        _wall(a)
-        _wall(b)
+        _wall(a, fresh)
+        _wall(b, fresh)
     walls_a, walls_b = [], []
     for _ in range(pairs):
-        walls_a.append(_wall(a))
-        walls_b.append(_wall(b))
+        walls_a.append(_wall(a, fresh))
+        walls_b.append(_wall(b, fresh))
     ratios = [x / y for x, y in zip(walls_a, walls_b, strict=True)]
     return {
         "pairs": pairs,
@@ -63,8 +70,9 @@ def whole_run_figures(scenario: Path, out_dir: Path, *, long_s: float, short_s: 
     run_long = pil_command("run", str(scenario), "--duration", f"{long_s:g}", "--out", str(out_dir / "long"))
     run_short = pil_command("run", str(scenario), "--duration", f"{short_s:g}", "--out", str(out_dir / "short"))
     bare = [sys.executable, "-m", "pilsim.bench.bare", str(scenario), "--duration", f"{long_s:g}"]
-    versus_bare = time_pairs(run_long, bare, pairs=pairs)
-    long_vs_short = time_pairs(run_long, run_short, pairs=pairs, warmup=0)
+    fresh = (out_dir / "long", out_dir / "short")
+    versus_bare = time_pairs(run_long, bare, pairs=pairs, fresh=fresh)
+    long_vs_short = time_pairs(run_long, run_short, pairs=pairs, warmup=0, fresh=fresh)
     return {
         "long_s": long_s,
         "short_s": short_s,

@@ -20,8 +20,8 @@ from pathlib import Path
 from typing import Any
 
 from pilsim.bench.bare import bare_loop
-from pilsim.flight.quiet import captured_native_output
 from pilsim.metrics import column_metrics
+from pilsim.quiet import captured_native_output
 from pilsim.record.frames_writer import FramesWriter
 from pilsim.runner.frame_loop import MotionChain, run_frames
 from pilsim.runner.run_log import InlineLog
