@@ -11,25 +11,18 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pilsim.jit import njit
 
+from pilsim.frames import rotation_rows
+from pilsim.jit import njit
 from pilsim.units import G0_MPS2
 
 __all__ = ["body_rates_to_euler_rates", "rotation_matrix", "specific_force_to_inertial_acceleration"]
 
 
 def rotation_matrix(phi_rad: float, theta_rad: float, psi_rad: float) -> np.ndarray:
-    """R = Rz(ψ)·Ry(θ)·Rx(φ), cabin frame -> platform inertial frame, shape (3, 3)."""
-    sf, cf = math.sin(phi_rad), math.cos(phi_rad)
-    st, ct = math.sin(theta_rad), math.cos(theta_rad)
-    sp, cp = math.sin(psi_rad), math.cos(psi_rad)
-    return np.array(
-        [
-            [ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp],
-            [ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp],
-            [-st, sf * ct, cf * ct],
-        ]
-    )
+    """R = Rz(ψ)·Ry(θ)·Rx(φ), cabin frame -> platform inertial frame, shape (3, 3)
+    (:func:`pilsim.frames.rotation_rows`)."""
+    return np.array(rotation_rows(phi_rad, theta_rad, psi_rad))
 
 
 def specific_force_to_inertial_acceleration(

@@ -27,9 +27,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from pilsim.jit import jitable
 
 from pilsim.disturbance import codes
+from pilsim.frames import rotation_rows as body_to_ned_rows
+from pilsim.jit import jitable
 from pilsim.scenario.wake import EncounterConfig
 
 # Below this horizontal ground speed the track is undefined and the heading stands in for it.
@@ -46,25 +47,6 @@ def body_to_ned(attitude_rad: np.ndarray) -> np.ndarray:
     """
     phi, theta, psi = (float(a) for a in attitude_rad)
     return np.array(body_to_ned_rows(phi, theta, psi))
-
-
-@jitable
-def body_to_ned_rows(
-    phi: float, theta: float, psi: float
-) -> tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]:
-    """Return the rows of :func:`body_to_ned` for the Euler angles (phi, theta, psi).
-
-    In plain Python an infinite angle raises ``ValueError`` (math domain error); compiled, it
-    gives NaN, so the kernels test for it first (:data:`codes.INFINITE_ANGLE`).
-    """
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    cp, sp = math.cos(psi), math.sin(psi)
-    return (
-        (ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp),
-        (ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp),
-        (-st, sf * ct, cf * ct),
-    )
 
 
 @dataclass(frozen=True, slots=True)

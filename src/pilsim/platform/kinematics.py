@@ -23,21 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pilsim.frames import rotation_matrix
 from pilsim.platform.geometry import HexapodGeometry
-
-
-def rotation_matrix(angles_rad: np.ndarray) -> np.ndarray:
-    """Return ``R = Rz(ψ)·Ry(θ)·Rx(φ)`` for Euler angles ``(..., 3)`` as ``(..., 3, 3)``."""
-    a = np.asarray(angles_rad, dtype=float)
-    c, s = np.cos(a), np.sin(a)
-    cf, ct, cp = c[..., 0], c[..., 1], c[..., 2]
-    sf, st, sp = s[..., 0], s[..., 1], s[..., 2]
-    rows = (
-        cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf,
-        sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf,
-        -st, ct * sf, ct * cf,
-    )  # fmt: skip
-    return np.stack(rows, axis=-1).reshape(a.shape[:-1] + (3, 3))
 
 
 def euler_rate_matrix(angles_rad: np.ndarray) -> np.ndarray:

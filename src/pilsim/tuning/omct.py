@@ -44,6 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pilsim.cueing import MotionCueing
+from pilsim.frames import rotation_matrix
 from pilsim.ident import DescribingFunction
 from pilsim.platform import HexapodPlatform, cabin_motion, delay_frames
 from pilsim.scenario.cueing import CueingConfig
@@ -159,14 +160,8 @@ def _ideal_force(pose: np.ndarray, vel: np.ndarray, acc: np.ndarray, point) -> n
         return np.array([cabin_motion(pose[k], vel[k], acc[k]).specific_force_at(point)
                          for k in range(pose.shape[0])])
     # f = Rᵀ(a − g) at the origin, the formula of pilsim.platform.cabin_motion on whole arrays.
-    phi, theta, psi = pose[:, 3], pose[:, 4], pose[:, 5]
-    cf, sf, ct, st, cp, sp = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi)
-    ax, ay, az_g = acc[:, 0], acc[:, 1], acc[:, 2] - G0_MPS2
-    return np.column_stack([
-        cp * ct * ax + sp * ct * ay - st * az_g,
-        (cp * st * sf - sp * cf) * ax + (sp * st * sf + cp * cf) * ay + ct * sf * az_g,
-        (cp * st * cf + sp * sf) * ax + (sp * st * cf - cp * sf) * ay + ct * cf * az_g,
-    ])
+    rotation = rotation_matrix(pose[:, 3:])
+    return np.einsum("nji,nj->ni", rotation, acc[:, :3] - np.array([0.0, 0.0, G0_MPS2]))
 
 
 def omct_point(
