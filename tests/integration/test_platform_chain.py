@@ -4,7 +4,6 @@ reproduce what the run did (issue: close the adaptation chain)."""
 from __future__ import annotations
 
 import json
-import tomllib
 
 import numpy as np
 import pytest

@@ -13,7 +13,6 @@ import math
 import shutil
 import socket
 import warnings
-from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
