@@ -108,6 +108,11 @@ class DaskBackend:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
+    @property
+    def client(self) -> Any:
+        """The connected :class:`distributed.Client` (other tasks than runs use it: study tuning)."""
+        return self._client
+
     def close(self) -> None:
         """Close the client and the local cluster, if any."""
         if self._client is not None:

@@ -23,7 +23,8 @@ from pilsim.bench.bare import bare_loop
 from pilsim.metrics import column_metrics
 from pilsim.quiet import captured_native_output
 from pilsim.record.frames_writer import FramesWriter
-from pilsim.runner.frame_loop import MotionChain, run_frames
+from pilsim.runner.frame_loop import run_frames
+from pilsim.runner.motion_chain import MotionChain
 from pilsim.runner.run_log import InlineLog
 from pilsim.runner.setup import execute, prepare_run
 from pilsim.scenario.model import Scenario
@@ -48,7 +49,7 @@ def stage_table(scenario: Scenario, path: Path, *, duration_s: float) -> dict[st
     us["frame_loop"] = result.wall_time_s / done * 1e6
 
     with prepare_run(scenario, path) as fresh:
-        chain = MotionChain(fresh)
+        chain = MotionChain(fresh.cueing, fresh.platform, fresh.perception)
         start = time.perf_counter()
         chain.rows(columns, 0, done, sim.dt_s)
         us["motion_chain"] = (time.perf_counter() - start) / done * 1e6

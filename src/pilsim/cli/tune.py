@@ -30,11 +30,16 @@ __all__ = ["omct", "tune"]
 @click.argument("config_file", type=click.Path(path_type=Path))
 @click.option("--out", "out_dir", type=click.Path(path_type=Path, file_okay=False), default=None,
               help="Output folder (default runs/tune-<name>-<timestamp>/).")
-def tune(config_file: Path, out_dir: Path | None) -> None:
-    """Tune cueing filters of CONFIG_FILE against requirement masks (paper §4, FIG 18).
+@click.option("--resume", is_flag=True,
+              help="Study tuning: go on with the interrupted search whose journal is in --out.")
+def tune(config_file: Path, out_dir: Path | None, resume: bool) -> None:
+    """Tune the cueing of CONFIG_FILE: against requirement masks (paper §4, FIG 18), or with
+    [study], against the perceived cues of the study's scenarios inside the 70 % envelope.
 
-    Writes tuned-cueing.toml, summary.json, margins.csv/.md, envelope-usage.csv/.md and a Bode
-    plot per channel; exit 1 when the masks are not met or the envelope is exceeded.
+    Mask tuning writes tuned-cueing.toml, summary.json, margins.csv/.md, envelope-usage.csv/.md
+    and a Bode plot per channel; exit 1 when the masks are not met or the envelope is exceeded.
+    Study tuning writes tuned-cueing.toml, study.md, study.html, summary.json and journal.jsonl;
+    exit 1 when no feasible candidate is found; Ctrl-C stops it resumably (exit 130).
     """
     from pilsim.tuning.load import load_tuning
     from pilsim.tuning.session import run_tuning
@@ -43,6 +48,13 @@ def tune(config_file: Path, out_dir: Path | None) -> None:
         setup = load_tuning(config_file)
     except ConfigError as exc:
         raise bad_input(str(exc)) from None
+    if setup.config.study is not None:
+        from pilsim.cli.tune_study import tune_study
+
+        tune_study(config_file, setup, out_dir, resume=resume)
+        return
+    if resume:
+        raise bad_input(f"{config_file}: --resume: only a study tuning ([study]) can resume")
     # Claimed (made, locked, proven writable) before minutes of computing.
     with claimed_out_dir(out_dir or default_out_dir(f"tune-{setup.config.name}"), results=("summary.json",)) as out:
         try:

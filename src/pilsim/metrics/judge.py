@@ -187,9 +187,13 @@ def _envelope_metrics(platform, scenario: Scenario, n: int) -> dict[str, Any]:
     velocity_usage = (np.abs(np.ascontiguousarray(platform.velocity[:n].T)) / np.asarray(limits.velocity)[:, None]).T
     acceleration_usage = (np.abs(np.ascontiguousarray(platform.acceleration[:n].T))
                           / np.asarray(limits.acceleration)[:, None]).T
+    leg_speed_usage = np.abs(np.ascontiguousarray(platform.leg_rate_mps[:n])) / limits.actuator_velocity_mps
+    leg_acceleration_usage = (np.abs(np.ascontiguousarray(platform.leg_acceleration_mps2[:n]))
+                              / limits.actuator_acceleration_mps2)
     dt_s = scenario.simulation.dt_s
     summary = usage_summary(dof_usage, actuator_usage, dt_s=dt_s)
     rates = usage_summary(velocity_usage, acceleration_usage, dt_s=dt_s)
+    legs = usage_summary(leg_speed_usage, leg_acceleration_usage, dt_s=dt_s)
     per_dof = {
         name: {
             "max_excursion_usage": float(summary.max_dof[i]),
@@ -205,12 +209,15 @@ def _envelope_metrics(platform, scenario: Scenario, n: int) -> dict[str, Any]:
         name: {
             "max_stroke_usage": float(summary.max_actuator[i]),
             "time_above_70pct_s": float(summary.time_above_actuator_s[i]),
+            "max_velocity_usage": float(legs.max_dof[i]),
+            "max_acceleration_usage": float(legs.max_actuator[i]),
         }
         for i, name in enumerate(_LEGS)
     }
     peak = max(
         float(summary.max_dof.max()), float(summary.max_actuator.max()),
         float(rates.max_dof.max()), float(rates.max_actuator.max()),
+        float(legs.max_dof.max()), float(legs.max_actuator.max()),
     )
     return {
         "recommended_max_usage": RECOMMENDED_MAX_USAGE,

@@ -53,7 +53,7 @@ def metrics_schema() -> dict[str, Any]:
              "additionalProperties": {"type": "object", "additionalProperties": _NUMBER}}
     envelope = _obj("Platform envelope use", {
         "recommended_max_usage": _num("0.7 (paper §4.2)"),
-        "max_usage": _num("Largest usage of any DOF (excursion, velocity, acceleration) or leg stroke"),
+        "max_usage": _num("Largest usage of any DOF (excursion, velocity, acceleration) or leg (stroke, velocity, acceleration)"),
         "within_recommendation": {"type": "boolean", "description": "max_usage <= recommended_max_usage"},
         "dof": usage,
         "actuators": usage,

@@ -35,13 +35,13 @@ from pilsim.report.tables import (
 )
 from pilsim.scenario.model import Scenario
 
-__all__ = ["render_report", "write_report"]
+__all__ = ["STYLE", "figure_block", "render_report", "write_report"]
 
 _PNG_DPI = 110
 _NAV = ("<nav><a href='#cues'>Cues</a><a href='#tilt'>Tilt</a><a href='#platform'>Platform</a>"
         "<a href='#context'>Context</a><a href='#rules'>Rules</a><a href='#config'>Configuration</a></nav>")
 _REQUIRED_METRICS = ("cue_fidelity", "tilt", "envelope", "safety_interventions")
-_CSS = """
+STYLE = """
 body{font:14px/1.45 system-ui,-apple-system,"Segoe UI",Roboto,"DejaVu Sans",sans-serif;
  color:#1d1d1f;background:#f4f5f7;margin:0}
 main{max-width:1200px;margin:0 auto;padding:24px 28px 60px;background:#fff}
@@ -82,7 +82,8 @@ def _png_data_uri(fig: Figure) -> str:
     return "data:image/png;base64," + base64.b64encode(buffer.getvalue()).decode("ascii")
 
 
-def _figure(fig: Figure, alt: str, caption: str) -> str:
+def figure_block(fig: Figure, alt: str, caption: str) -> str:
+    """A ``<figure>`` with ``fig`` embedded as a PNG data URI."""
     return (f'<figure><img alt="{html.escape(alt)}" src="{_png_data_uri(fig)}">'
             f"<figcaption>{caption}</figcaption></figure>")
 
@@ -202,7 +203,7 @@ def render_report(log: RunLog, metrics: Mapping[str, Any] | None = None, *,
     verdict = worst(grades)
 
     def fig(make: Callable[[ReportData], Figure], alt: str, caption: str) -> str:
-        return _figure(make(data), alt, caption)
+        return figure_block(make(data), alt, caption)
 
     context = _section("context", "Aircraft and pilot", (
         "<p>The log lacks the aircraft-state or pilot-controls topic; no context plot.</p>"
@@ -238,7 +239,7 @@ def render_report(log: RunLog, metrics: Mapping[str, Any] | None = None, *,
     ])
     return ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
             f"<meta name='viewport' content='width=device-width, initial-scale=1'>"
-            f"<title>{html.escape(title)}</title><style>{_CSS}</style></head>"
+            f"<title>{html.escape(title)}</title><style>{STYLE}</style></head>"
             f"<body><main>{body}</main></body></html>\n")
 
 

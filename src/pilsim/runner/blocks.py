@@ -22,7 +22,13 @@ from pilsim.cueing import MotionCueing
 from pilsim.disturbance import DiscreteGusts, WakeEncounter
 from pilsim.errors import SetupError
 from pilsim.perception import CuePerception
-from pilsim.pilot import LiveMavlinkPilot, ReplayPilot, ScriptedPilot, SyntheticPilot, read_joystick_log
+from pilsim.pilot import (
+    LiveMavlinkPilot,
+    ReplayPilot,
+    ScriptedPilot,
+    SyntheticPilot,
+    read_joystick_log,
+)
 from pilsim.pilot.signing import read_signing_key
 from pilsim.platform import HexapodPlatform
 from pilsim.scenario.messages import format_validation_error

@@ -31,13 +31,14 @@ import numpy as np
 from pilsim.cueing.records import CueingOutput
 from pilsim.disturbance.records import GustLoads, WakeDiagnostics
 from pilsim.errors import LogWriteError, SimulationDiverged, Terminated
-from pilsim.fields import frame_from_row, layout
+from pilsim.fields import frame_from_row
 from pilsim.flight.state_io import RAW_PROPERTIES, AircraftRow, aircraft_row
 from pilsim.perception import PerceivedCues
 from pilsim.pilot.live import LiveInput
 from pilsim.platform import PlatformState
 from pilsim.runner import kernels as K
 from pilsim.runner.columns import Columns
+from pilsim.runner.motion_chain import MotionChain
 from pilsim.runner.pacing import RealtimePacer
 from pilsim.runner.pipeline import Pipeline
 from pilsim.runner.result import RunResult, RunStatus
@@ -68,53 +69,6 @@ def _diverged_detail(code: int, row: np.ndarray) -> str:
     if code == K.AIRSPEED_ENVELOPE:
         return f"calibrated airspeed {motion.calibrated_airspeed_mps / KT_TO_MPS:.1f} kt at t = {t:.3f} s"
     return f"angle of attack {motion.alpha_rad * RAD_TO_DEG:.1f} deg at t = {t:.3f} s"
-
-
-class MotionChain:
-    """The motion chain's kernel arrays (cueing, platform, perception) and its pending command."""
-
-    def __init__(self, pipe: Pipeline) -> None:
-        self.cue_p, self.cue_s = pipe.cueing.kernel_params, pipe.cueing.kernel_state
-        self.plat_p, self.plat_s = pipe.platform.kernel_params, pipe.platform.kernel_state
-        self.perc_p, self.perc_s = pipe.perception.params, pipe.perception.state
-        self.pending = np.zeros(18)
-        self.started = np.zeros(1)
-        self.direct = np.zeros(24)
-        self.platform = pipe.platform
-        self._motion_rows = K.motion_rows.fixed()
-
-    def settle(self, aircraft: np.ndarray, frames: int) -> None:
-        # At least one cueing step, so that the first pending command is the cueing's own.
-        cue_row, plat_row = np.zeros(layout(CueingOutput).width), np.zeros(layout(PlatformState).width)
-        done, total = 0, max(frames, 1)
-        while done < total:
-            self.platform.refill_noise()
-            n, code = K.settle(self.cue_p, self.cue_s, self.plat_p, self.plat_s, self.pending, self.direct,
-                               aircraft, total - done, cue_row, plat_row)
-            done += n
-            if code == K.CUEING_NON_FINITE:
-                raise SimulationDiverged("non_finite_cueing_input", "the trimmed state gives a non-finite command")
-
-    def blocks(self) -> tuple:
-        """The motion chain's arguments of the loop kernels."""
-        return (self.cue_p, self.cue_s, self.plat_p, self.plat_s, self.perc_p, self.perc_s, self.pending,
-                self.started, self.direct)
-
-    def rows(self, columns: Columns, first: int, n: int, dt_s: float) -> tuple[int, SimulationDiverged | None]:
-        """Cueing, platform and perception rows of frames ``first .. first + n``; (frames done, error)."""
-        aircraft, cueing = columns.arrays[AircraftMotion], columns.arrays[CueingOutput]
-        platform, perception = columns.arrays[PlatformState], columns.arrays[PerceivedCues]
-        done, stop = first, first + n
-        while done < stop:
-            self.platform.refill_noise()
-            j, code = self._motion_rows(self.cue_p, self.cue_s, self.plat_p, self.plat_s, self.perc_p, self.perc_s,
-                                    self.pending, self.started, self.direct, aircraft[done:stop], stop - done,
-                                    cueing[done:stop], platform[done:stop], perception[done:stop])
-            done += j
-            if code == K.CUEING_NON_FINITE:
-                return done - first, SimulationDiverged(
-                    "non_finite_cueing_input", f"non-finite cueing input at t = {(done + 1) * dt_s:.3f} s")
-        return n, None
 
 
 def _scratch(pipe: Pipeline) -> tuple[type, ...]:
@@ -154,7 +108,7 @@ def run_frames(
                                                                       GustLoads))
     aircraft, cueing, platform, perception = (arrays[r] for r in (AircraftMotion, CueingOutput, PlatformState,
                                                                    PerceivedCues))
-    motion = MotionChain(pipe)
+    motion = MotionChain(pipe.cueing, pipe.platform, pipe.perception)
     flight, live = pipe.flight, pipe.live
     handles = flight.native() if native else None
     synthetic = pipe.synthetic

@@ -93,7 +93,7 @@ _FPS_PER_MPS = 1.0 / 0.3048
 
 @njit(cache=True, error_model="numpy")
 def _clip(x, low, high):  # pragma: no cover - compiled
-    return low if x < low else high if x > high else x
+    return low if x < low else min(x, high)
 
 
 @njit(cache=True, error_model="numpy")

@@ -20,10 +20,10 @@ from pilsim.disturbance import DiscreteGusts, WakeEncounter
 from pilsim.disturbance.follower import resolve_disturbance
 from pilsim.disturbance.records import WakeDiagnostics
 from pilsim.errors import ConfigError, SetupError
+from pilsim.fields import layout
 from pilsim.flight.catalog import aircraft_search_dirs, find_aircraft
 from pilsim.flight.jsbsim_flight import JSBSimFlight
 from pilsim.perception import CuePerception, PerceivedCues
-from pilsim.fields import layout
 from pilsim.pilot import LiveMavlinkPilot, SyntheticPilot
 from pilsim.pilot.live import LiveInput
 from pilsim.platform import HexapodPlatform, PlatformState

@@ -65,6 +65,7 @@ from pydantic import Field, model_validator
 from pilsim.scenario.base import ConfigModel, FolderName
 from pilsim.scenario.cueing import CueingConfig, HighPassConfig
 from pilsim.scenario.platform import PlatformConfig
+from pilsim.scenario.study import StudyConfig
 
 __all__ = [
     "DEFAULT_MODEL_HARMONICS",
@@ -371,7 +372,12 @@ class TuningConfig(ConfigModel):
         default_factory=dict,
         description="Platform DF source per channel (default: kind = model, identified on the platform model).",
     )
-    masks: tuple[MaskConfig, ...] = Field(min_length=1, description="Requirement masks.")
+    masks: tuple[MaskConfig, ...] = Field(
+        (), description="Requirement masks (with [study]: optional extra constraints)."
+    )
+    study: StudyConfig | None = Field(
+        None, description="Study objective: tune against the perceived cues of scenarios (pilsim.scenario.study)."
+    )
     free: tuple[FreeConfig, ...] = Field((), description="Free parameters (none: evaluate only).")
     references: tuple[ReferenceFilterConfig, ...] = Field((), description="Filters evaluated beside the result.")
     optimiser: OptimiserConfig = Field(default_factory=OptimiserConfig, description="Search settings.")
@@ -382,6 +388,8 @@ class TuningConfig(ConfigModel):
     def _consistent(self) -> TuningConfig:
         if self.cueing is not None and self.cueing_from is not None:
             raise ValueError("give either a [cueing] table or cueing_from, not both")
+        if not self.masks and self.study is None:
+            raise ValueError("give [[masks]] (frequency-domain tuning) or [study] (study tuning)")
         masked = {m.channel for m in self.masks}
         for channel in self.platform_df:
             if channel not in masked:

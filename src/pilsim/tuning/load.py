@@ -42,6 +42,8 @@ class TuningSetup:
         The platform model every step uses: DF, envelope check and verification.
     platform_source : str
         Where it came from (for every output).
+    study_scenarios : tuple of (Path, Scenario)
+        The ``[study]`` scenarios, loaded (empty without a study).
     """
 
     path: Path
@@ -52,6 +54,7 @@ class TuningSetup:
     scenarios: tuple[tuple[Path, Scenario], ...]
     platform: PlatformConfig
     platform_source: str
+    study_scenarios: tuple[tuple[Path, Scenario], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -147,7 +150,14 @@ def load_tuning(path: str | Path) -> TuningSetup:
         if not scenario_path.is_file():
             raise ConfigError(f"{path}: envelope.scenarios[{i}]: scenario file {str(scenario_path)!r} not found")
         scenarios.append((scenario_path, load_scenario(scenario_path)))
-    return TuningSetup(path, config, cueing, tuple(free), measured, tuple(scenarios), platform, platform_source)
+    study = []
+    for i, entry in enumerate(config.study.scenarios if config.study is not None else ()):
+        scenario_path = path.parent / entry.file
+        if not scenario_path.is_file():
+            raise ConfigError(f"{path}: study.scenarios[{i}].file: scenario file {str(scenario_path)!r} not found")
+        study.append((scenario_path, load_scenario(scenario_path)))
+    return TuningSetup(path, config, cueing, tuple(free), measured, tuple(scenarios), platform, platform_source,
+                       tuple(study))
 
 
 def _check_mask_coverage(path: Path, config: TuningConfig, measured: dict) -> None:

@@ -18,7 +18,6 @@ log-magnitude and unwrapped phase. Outside its range it is not extrapolated.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np

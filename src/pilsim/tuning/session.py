@@ -49,7 +49,7 @@ from pilsim.tuning.platform_df import PlatformResponse, platform_response
 from pilsim.tuning.response import cueing_response, highpass_response
 from pilsim.tuning.verify import Verification, start_total_response, verify_by_identification
 
-__all__ = ["BodeCurve", "TuningResult", "bode_curves", "filter_text", "run_tuning"]
+__all__ = ["BodeCurve", "TuningResult", "bode_curves", "filter_text", "mask_channels", "run_tuning"]
 
 ROUND_DIGITS = 4
 """Significant digits of the reported tuned values (the paper quotes 2.8, 23.31, 144.03, 32)."""
@@ -166,16 +166,8 @@ def _round_values(problem: TuningProblem, result: OptimisationResult) -> Optimis
     )
 
 
-def run_tuning(setup: TuningSetup, *, progress: Callable[[str], None] | None = None) -> TuningResult:
-    """Run the adaptation process of paper FIG 18 for a loaded tuning file.
-
-    Parameters
-    ----------
-    setup : TuningSetup
-    progress : callable, optional
-        Called with one short line per stage (the CLI prints it).
-    """
-    say = progress or (lambda _: None)
+def mask_channels(setup: TuningSetup, say: Callable[[str], None]) -> tuple[dict, list[ChannelProblem], list[dict]]:
+    """Platform DF per masked channel, the channels' mask problems, and each mask's phase budget."""
     config = setup.config
     masks_by_channel: dict[str, list[tuple[int, Mask]]] = {}
     for i, mc in enumerate(config.masks):
@@ -206,6 +198,22 @@ def run_tuning(setup: TuningSetup, *, progress: Callable[[str], None] | None = N
                 "reachable_by_phase": loss <= width,
             })
         channels.append(ChannelProblem(channel, tuple(masks), tuple(points), tuple(hp), _broadband(config, masks)))
+
+    return platform, channels, budget
+
+
+def run_tuning(setup: TuningSetup, *, progress: Callable[[str], None] | None = None) -> TuningResult:
+    """Run the adaptation process of paper FIG 18 for a loaded tuning file.
+
+    Parameters
+    ----------
+    setup : TuningSetup
+    progress : callable, optional
+        Called with one short line per stage (the CLI prints it).
+    """
+    say = progress or (lambda _: None)
+    config = setup.config
+    platform, channels, budget = mask_channels(setup, say)
 
     o = config.optimiser
     problem = TuningProblem(
@@ -251,8 +259,7 @@ def run_tuning(setup: TuningSetup, *, progress: Callable[[str], None] | None = N
     verification, start_total = None, None
     # A measured DF belongs to a real platform the simulation has no model of: only channels
     # tuned against the model can be verified on it.
-    masks = {channel: [m for _, m in indexed] for channel, indexed in masks_by_channel.items()
-             if platform[channel].kind == "model"}
+    masks = {c.channel: list(c.masks) for c in channels if platform[c.channel].kind == "model"}
     if config.verify.enabled and masks:
         say("verification: identifying the total path of the tuned cueing (tilt off)")
         verification = verify_by_identification(result.cueing, setup.platform, masks, config.verify)

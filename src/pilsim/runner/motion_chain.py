@@ -1,0 +1,87 @@
+"""The motion chain (cueing → platform → perception) over rows of aircraft motion.
+
+One object holds the three blocks' kernel arrays and the command the platform moves with next;
+the frame loop drives it frame by frame or block by block, and a study tuning replays recorded
+aircraft rows through it (:mod:`pilsim.tuning.study.replay`). Both paths call the same compiled
+kernels (:mod:`pilsim.runner.kernels`) in the same order, so they write the same rows.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pilsim.cueing import MotionCueing
+from pilsim.cueing.records import CueingOutput
+from pilsim.errors import SimulationDiverged
+from pilsim.fields import layout
+from pilsim.perception import CuePerception, PerceivedCues
+from pilsim.platform import HexapodPlatform, PlatformState
+from pilsim.runner import kernels as K
+from pilsim.signals import AircraftMotion
+
+__all__ = ["MotionChain"]
+
+
+class MotionChain:
+    """The motion chain's kernel arrays (cueing, platform, perception) and its pending command.
+
+    Parameters
+    ----------
+    cueing, platform, perception
+        The built blocks; their kernel states are stepped in place.
+    """
+
+    def __init__(self, cueing: MotionCueing, platform: HexapodPlatform, perception: CuePerception) -> None:
+        self.cue_p, self.cue_s = cueing.kernel_params, cueing.kernel_state
+        self.plat_p, self.plat_s = platform.kernel_params, platform.kernel_state
+        self.perc_p, self.perc_s = perception.params, perception.state
+        self.pending = np.zeros(18)
+        self.started = np.zeros(1)
+        self.direct = np.zeros(24)
+        self.platform = platform
+        self._motion_rows = K.motion_rows.fixed()
+
+    def settle(self, aircraft: np.ndarray, frames: int) -> None:
+        """Let cueing and platform settle on the constant aircraft row ``aircraft`` (the trim)."""
+        # At least one cueing step, so that the first pending command is the cueing's own.
+        cue_row, plat_row = np.zeros(layout(CueingOutput).width), np.zeros(layout(PlatformState).width)
+        done, total = 0, max(frames, 1)
+        while done < total:
+            self.platform.refill_noise()
+            n, code = K.settle(self.cue_p, self.cue_s, self.plat_p, self.plat_s, self.pending, self.direct,
+                               aircraft, total - done, cue_row, plat_row)
+            done += n
+            if code == K.CUEING_NON_FINITE:
+                raise SimulationDiverged("non_finite_cueing_input", "the trimmed state gives a non-finite command")
+
+    def blocks(self) -> tuple:
+        """The motion chain's arguments of the loop kernels."""
+        return (self.cue_p, self.cue_s, self.plat_p, self.plat_s, self.perc_p, self.perc_s, self.pending,
+                self.started, self.direct)
+
+    def rows(self, columns, first: int, n: int, dt_s: float) -> tuple[int, SimulationDiverged | None]:
+        """Cueing, platform and perception rows of frames ``first .. first + n`` of ``columns``."""
+        arrays = columns.arrays
+        return self.rows_of(arrays[AircraftMotion], arrays[CueingOutput], arrays[PlatformState],
+                            arrays[PerceivedCues], first, n, dt_s)
+
+    def rows_of(self, aircraft: np.ndarray, cueing: np.ndarray, platform: np.ndarray, perception: np.ndarray,
+                first: int, n: int, dt_s: float) -> tuple[int, SimulationDiverged | None]:
+        """Rows ``first .. first + n`` of the three output arrays from the same aircraft rows.
+
+        Returns
+        -------
+        (int, SimulationDiverged or None)
+            Frames done, and the error that stopped the chain early (a non-finite command).
+        """
+        done, stop = first, first + n
+        while done < stop:
+            self.platform.refill_noise()
+            j, code = self._motion_rows(self.cue_p, self.cue_s, self.plat_p, self.plat_s, self.perc_p, self.perc_s,
+                                        self.pending, self.started, self.direct, aircraft[done:stop], stop - done,
+                                        cueing[done:stop], platform[done:stop], perception[done:stop])
+            done += j
+            if code == K.CUEING_NON_FINITE:
+                return done - first, SimulationDiverged(
+                    "non_finite_cueing_input", f"non-finite cueing input at t = {(done + 1) * dt_s:.3f} s")
+        return n, None

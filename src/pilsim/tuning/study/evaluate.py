@@ -1,0 +1,120 @@
+"""A study problem: the recorded tasks, the free parameters and the score of a candidate.
+
+A candidate is a vector of the free parameters in search coordinates: continuous parameters in
+[0, 1] (logarithmic between positive bounds, :meth:`FreeParameter.from_unit`), whole-number
+parameters (filter orders) as their value. :meth:`StudyProblem.evaluate` turns it into a
+``[cueing]``, replays every task with it (:mod:`.replay`) and scores the result (:mod:`.score`).
+The problem is plain data, so worker processes get it once and evaluate candidates on their own.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydantic import ValidationError
+
+from pilsim.errors import SetupError
+from pilsim.scenario.cueing import CueingConfig
+from pilsim.scenario.study import StudyConfig
+from pilsim.tuning.keys import FreeParameter, with_values
+from pilsim.tuning.optimise import ChannelProblem
+from pilsim.tuning.study.record import RecordedTask
+from pilsim.tuning.study.replay import Replay, replay
+from pilsim.tuning.study.score import Score, TaskFigures, score_tasks, task_figures
+
+__all__ = ["StudyProblem"]
+
+
+@dataclass(frozen=True, eq=False)
+class StudyProblem:
+    """Everything needed to score a candidate.
+
+    Attributes
+    ----------
+    study : StudyConfig
+    start : CueingConfig
+    free : tuple of FreeParameter
+    tasks : tuple of RecordedTask
+    channels : tuple of ChannelProblem
+        The ``[[masks]]`` of the file, as constraints (empty: none).
+    """
+
+    study: StudyConfig
+    start: CueingConfig
+    free: tuple[FreeParameter, ...]
+    tasks: tuple[RecordedTask, ...]
+    channels: tuple[ChannelProblem, ...] = ()
+    _start_dict: dict = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_start_dict", self.start.model_dump(mode="json"))
+
+    # -- coordinates ------------------------------------------------------------------------------
+    def bounds(self) -> list[tuple[float, float]]:
+        """Search bounds per free parameter."""
+        return [(p.low, p.high) if p.integer else (0.0, 1.0) for p in self.free]
+
+    def integrality(self) -> np.ndarray:
+        """Which coordinates are whole numbers."""
+        return np.array([p.integer for p in self.free], dtype=bool)
+
+    def values(self, x) -> list[float]:
+        """Parameter values (units of their keys) of search coordinates ``x``."""
+        return [float(round(u)) if p.integer else p.from_unit(float(u)) for p, u in zip(self.free, x, strict=True)]
+
+    def start_point(self) -> np.ndarray:
+        """Search coordinates of the start."""
+        return np.array([p.start if p.integer else p.to_unit(p.start) for p in self.free])
+
+    def candidate(self, x) -> CueingConfig:
+        """The ``[cueing]`` of coordinates ``x``.
+
+        Raises
+        ------
+        ValueError
+            The values make an invalid table (an unstable filter).
+        """
+        return self.cueing_of(self.values(x))
+
+    def cueing_of(self, values) -> CueingConfig:
+        """The ``[cueing]`` with the free parameters at ``values`` (units of their keys); ValueError if invalid."""
+        try:
+            return CueingConfig.model_validate(with_values(self._start_dict, self.free, values))
+        except ValidationError as exc:
+            first = exc.errors()[0]
+            where = ".".join(str(p) for p in first["loc"])
+            raise ValueError(f"{where}: {first['msg']}") from None
+
+    # -- scoring ----------------------------------------------------------------------------------
+    def replays(self, cueing: CueingConfig) -> list[Replay]:
+        """Every task replayed with ``cueing`` (raises :class:`SetupError` if it cannot run)."""
+        return [replay(task, cueing) for task in self.tasks]
+
+    def mask_margins(self, cueing: CueingConfig) -> dict[str, float]:
+        """Worst normalised margin of every mask (>= 0: met)."""
+        out = {}
+        for problem in self.channels:
+            for evaluation in problem.evaluate(cueing):
+                out[evaluation.mask.describe()] = evaluation.worst_margin
+        return out
+
+    def figures(self, replays: list[Replay]) -> list[TaskFigures]:
+        """Objective terms and violations of each task."""
+        return [task_figures(r.metrics, self.study) for r in replays]
+
+    def score_cueing(self, cueing: CueingConfig) -> Score:
+        """The score of a ``[cueing]`` table."""
+        try:
+            replays = self.replays(cueing)
+        except SetupError as exc:
+            return Score.invalid(f"{exc.key}: {exc.problem}")
+        return score_tasks(self.figures(replays), mask_margins=self.mask_margins(cueing))
+
+    def evaluate(self, x) -> Score:
+        """The score of search coordinates ``x``."""
+        try:
+            cueing = self.candidate(x)
+        except ValueError as exc:
+            return Score.invalid(str(exc))
+        return self.score_cueing(cueing)
