@@ -38,7 +38,7 @@ def tune(config_file: Path, out_dir: Path | None, resume: bool) -> None:
 
     Mask tuning writes tuned-cueing.toml, summary.json, margins.csv/.md, envelope-usage.csv/.md
     and a Bode plot per channel; exit 1 when the masks are not met or the envelope is exceeded.
-    Study tuning writes tuned-cueing.toml, study.md, study.html, summary.json and journal.jsonl;
+    Study tuning writes tuned-cueing.toml (and its changes from the start), study.md, study.html, summary.json and journal.jsonl;
     exit 1 when no feasible candidate is found; Ctrl-C stops it resumably (exit 130).
     """
     from pilsim.tuning.load import load_tuning

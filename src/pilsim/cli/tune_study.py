@@ -72,7 +72,11 @@ def _write(out: Path, config_file: Path, result) -> None:
                   f"{result.start_score.objective:.4g} -> {result.tuned_score.objective:.4g} (replay)\n{values}")
         text = cueing_toml(result.tuned, header=header)
         write_text(out / "tuned-cueing.toml", text)
-        outputs["tuned_cueing"] = "tuned-cueing.toml"
+        changes = cueing_toml(result.tuned, changes_from=result.setup.cueing, header=(
+            f"The keys of the tuned [cueing] that differ from the start of {config_file}: paste them into "
+            "a scenario whose [cueing] is that start."))
+        write_text(out / "tuned-cueing-changes.toml", changes)
+        outputs |= {"tuned_cueing": "tuned-cueing.toml", "tuned_cueing_changes": "tuned-cueing-changes.toml"}
     else:
         violations = "; ".join(f"{k} ({v:.3g})" for k, v in result.tuned_score.violations.items())
         header = (f"NOT a result: the least infeasible candidate of {config_file} ({name}).\n"
@@ -87,7 +91,7 @@ def _write(out: Path, config_file: Path, result) -> None:
     write_json(out / "summary.json", study_summary(result, outputs=outputs))
     click.echo(markdown)
     if result.tuned is not None:
-        click.echo(text)
+        click.echo(changes)
     verdict = ("ok" if result.success else "no feasible candidate" if result.tuned is None
                else "the closed-loop check breaks a constraint")
     click.echo(f"{verdict}: {result.search.evaluations} evaluations -> {out}")

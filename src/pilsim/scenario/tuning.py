@@ -60,7 +60,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from pilsim.scenario.base import ConfigModel, FolderName
 from pilsim.scenario.cueing import CueingConfig, HighPassConfig
@@ -372,11 +372,11 @@ class TuningConfig(ConfigModel):
         default_factory=dict,
         description="Platform DF source per channel (default: kind = model, identified on the platform model).",
     )
-    masks: tuple[MaskConfig, ...] = Field(
-        (), description="Requirement masks (with [study]: optional extra constraints)."
-    )
     study: StudyConfig | None = Field(
         None, description="Study objective: tune against the perceived cues of scenarios (pilsim.scenario.study)."
+    )
+    masks: tuple[MaskConfig, ...] = Field(
+        (), validate_default=True, description="Requirement masks (with [study]: optional extra constraints)."
     )
     free: tuple[FreeConfig, ...] = Field((), description="Free parameters (none: evaluate only).")
     references: tuple[ReferenceFilterConfig, ...] = Field((), description="Filters evaluated beside the result.")
@@ -384,12 +384,17 @@ class TuningConfig(ConfigModel):
     envelope: EnvelopeCheckConfig = Field(default_factory=EnvelopeCheckConfig, description="Envelope check.")
     verify: VerifyConfig = Field(default_factory=VerifyConfig, description="Verification by identification.")
 
+    @field_validator("masks")
+    @classmethod
+    def _masks_or_study(cls, value: tuple, info: ValidationInfo) -> tuple:
+        if not value and "study" in info.data and info.data["study"] is None:
+            raise ValueError("required key is missing (a mask tuning needs [[masks]]; a study tuning gives [study])")
+        return value
+
     @model_validator(mode="after")
     def _consistent(self) -> TuningConfig:
         if self.cueing is not None and self.cueing_from is not None:
             raise ValueError("give either a [cueing] table or cueing_from, not both")
-        if not self.masks and self.study is None:
-            raise ValueError("give [[masks]] (frequency-domain tuning) or [study] (study tuning)")
         masked = {m.channel for m in self.masks}
         for channel in self.platform_df:
             if channel not in masked:

@@ -45,7 +45,29 @@ def toml_table(name: str, data: dict[str, Any]) -> str:
     return text
 
 
-def cueing_toml(cueing: CueingConfig, *, header: str = "") -> str:
-    """The whole resolved ``[cueing]`` table as TOML text, with an optional comment header."""
+def _changes(data: dict[str, Any], base: dict[str, Any]) -> dict[str, Any]:
+    """The keys of ``data`` that differ from ``base``; a filter table that differs is kept whole,
+    so that its form (coefficients or break frequencies) reads back as written."""
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        if isinstance(value, dict):
+            if value == base.get(key):
+                continue
+            out[key] = value if key == "highpass" else _changes(value, base.get(key) or {})
+        elif value != base.get(key):
+            out[key] = value
+    return out
+
+
+def cueing_toml(cueing: CueingConfig, *, header: str = "", changes_from: CueingConfig | None = None) -> str:
+    """The resolved ``[cueing]`` table as TOML text, with an optional comment header.
+
+    With ``changes_from``, only the keys that differ from that configuration are written (a
+    scenario whose ``[cueing]`` is ``changes_from`` then gets the same configuration by pasting
+    them in).
+    """
     comment = "".join(f"# {line}\n" if line else "#\n" for line in header.splitlines())
-    return comment + toml_table("cueing", cueing.model_dump(mode="json"))
+    data = cueing.model_dump(mode="json")
+    if changes_from is not None:
+        data = _changes(data, changes_from.model_dump(mode="json"))
+    return comment + toml_table("cueing", data)

@@ -36,7 +36,7 @@ from pilsim.tuning.study.replay import Replay, replay
 from pilsim.tuning.study.score import Score, score_tasks, task_figures
 from pilsim.tuning.study.search import Progress, SearchResult, budget_note, search
 
-__all__ = ["StudyResult", "TaskCheck", "run_study"]
+__all__ = ["StudyResult", "TaskCheck", "run_study", "study_problem"]
 
 SIGNIFICANT_DIGITS = 4
 """Digits of the reported tuned values, when the rounded candidate stays feasible."""
@@ -176,6 +176,17 @@ def _check(task: RecordedTask, start: CueingConfig, tuned: CueingConfig | None,
     return TaskCheck(task, start_replay, tuned_replay, start_closed, tuned_closed)
 
 
+def study_problem(setup: TuningSetup, say: Callable[[str], None] = lambda _: None) -> StudyProblem:
+    """The tasks recorded and the masks resolved: the problem the search scores candidates of."""
+    channels: tuple = ()
+    if setup.config.masks:
+        from pilsim.tuning.session import mask_channels
+
+        channels = tuple(mask_channels(setup, say)[1])
+    return StudyProblem(study=setup.config.study, start=setup.cueing, free=setup.free, tasks=_tasks(setup, say),
+                        channels=channels)
+
+
 def resolve_workers(requested: int) -> int:
     """Workers of ``[study.search] workers`` (0: one per core this process may use)."""
     if requested > 0:
@@ -208,14 +219,8 @@ def run_study(setup: TuningSetup, journal_path: Path, *, resume: bool = False,
     """
     say = progress or (lambda _: None)
     study = setup.config.study
-    tasks = _tasks(setup, say)
-    channels = ()
-    if setup.config.masks:
-        from pilsim.tuning.session import mask_channels
-
-        _, channel_list, _ = mask_channels(setup, say)
-        channels = tuple(channel_list)
-    problem = StudyProblem(study=study, start=setup.cueing, free=setup.free, tasks=tasks, channels=channels)
+    problem = study_problem(setup, say)
+    tasks = problem.tasks
     settings = study.search
     workers = resolve_workers(settings.workers)
     if not setup.free:

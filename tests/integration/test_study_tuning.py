@@ -1,0 +1,190 @@
+"""Study tuning (issue 13) on a small, fast case: a 12 s wake encounter and two free scales.
+
+The replay of a candidate over a recorded task must give the rows a closed-loop run with that
+candidate logs (the pilot has no motion feedback); the search must improve a known bad start,
+never return a candidate that breaks a constraint, be the same for the same seed whatever the
+pool, and resume from its journal to the result of an uninterrupted search.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pilsim.cueing import CueingOutput
+from pilsim.perception import PerceivedCues
+from pilsim.platform import PlatformState
+from pilsim.scenario.cueing import CueingConfig
+from pilsim.tuning.load import load_tuning
+from pilsim.tuning.study.journal import Journal
+from pilsim.tuning.study.pool import LocalPool, SerialPool
+from pilsim.tuning.study.record import closed_loop
+from pilsim.tuning.study.replay import replay
+from pilsim.tuning.study.search import search
+from pilsim.tuning.study.session import run_study, study_problem
+
+EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
+
+# A bad start: sway and roll cues at 1.5 x the aircraft's, far beyond the envelope (surge and
+# heave scaled down and fixed, so that the two free scales can bring it back inside).
+SMALL = f"""
+name = "small-study"
+
+[cueing.sway]
+scale = 1.5
+[cueing.roll]
+scale = 1.5
+[cueing.surge]
+scale = 0.5
+[cueing.heave]
+scale = 0.3
+
+[[study.scenarios]]
+file = "{EXPERIMENTS / 'wake-encounter.toml'}"
+duration_s = 12.0
+
+[study]
+beat_no_motion = false
+
+[study.search]
+max_evaluations = 24
+population = 4
+seed = 3
+workers = 1
+
+[[free]]
+key = "sway.scale"
+low = 0.05
+high = 1.5
+
+[[free]]
+key = "roll.scale"
+low = 0.05
+high = 1.5
+"""
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("study")
+    path = folder / "small.toml"
+    path.write_text(SMALL, encoding="utf-8")
+    setup = load_tuning(path)
+    return setup, study_problem(setup)
+
+
+def test_replay_equals_the_closed_loop_run_of_the_candidate(small):
+    setup, problem = small
+    task = problem.tasks[0]
+    assert not task.motion_feedback
+    candidate = CueingConfig.model_validate(
+        {"sway": {"scale": 0.3}, "roll": {"scale": 0.4, "highpass": {"break_frequency_hz": 0.05}}})
+    replayed = replay(task, candidate)
+    _, result, columns, _, _ = closed_loop(task.scenario.model_copy(update={"cueing": candidate}), task.path)
+    assert result.status.value == "completed"
+    n = columns.frames
+    assert replayed.frames == n == 1440
+    for record in (CueingOutput, PlatformState, PerceivedCues):
+        assert np.array_equal(replayed.arrays[record][:n], columns.arrays[record][:n]), record.__name__
+
+
+def test_the_search_improves_a_bad_start_and_returns_a_feasible_candidate(small, tmp_path):
+    _, problem = small
+    with Journal(tmp_path / "j.jsonl", "sig", resume=False) as journal:
+        found = search(problem, SerialPool(problem), journal, max_evaluations=24, max_minutes=None,
+                       population=4, seed=3)
+    assert not found.start_score.feasible  # the envelope is overrun at 1.5 x
+    assert found.score.feasible
+    assert found.score.cost < found.start_score.cost
+    assert found.evaluations == 24 and found.generations == 2
+    # Re-scored from scratch, the returned candidate keeps every constraint.
+    again = problem.evaluate(found.x)
+    assert again.feasible and again.cost == pytest.approx(found.score.cost, rel=0, abs=0)
+    sway, roll = problem.values(found.x)
+    assert 0.05 <= sway < 1.5 and 0.05 <= roll < 1.5
+
+
+def test_the_search_is_the_same_for_a_seed_whatever_the_pool(small, tmp_path):
+    _, problem = small
+    results = []
+    for i, pool in enumerate((SerialPool(problem), LocalPool(problem, 2))):
+        with pool, Journal(tmp_path / f"j{i}.jsonl", "sig", resume=False) as journal:
+            results.append(search(problem, pool, journal, max_evaluations=16, max_minutes=None, population=4,
+                                  seed=11))
+    assert np.array_equal(results[0].x, results[1].x)
+    assert results[0].score.cost == results[1].score.cost
+
+
+def test_an_interrupted_search_resumes_to_the_uninterrupted_result(small, tmp_path):
+    _, problem = small
+    kwargs = dict(max_evaluations=24, max_minutes=None, population=4, seed=5)
+    with Journal(tmp_path / "whole.jsonl", "sig", resume=False) as journal:
+        whole = search(problem, SerialPool(problem), journal, **kwargs)
+
+    def stop_after_first(progress):
+        if progress.generation == 1:
+            raise KeyboardInterrupt
+
+    path = tmp_path / "cut.jsonl"
+    with pytest.raises(KeyboardInterrupt), Journal(path, "sig", resume=False) as journal:
+        search(problem, SerialPool(problem), journal, progress=stop_after_first, **kwargs)
+    assert len(path.read_text().splitlines()) == 1 + 16  # signature + two generations' worth (8 + 8)
+    with Journal(path, "sig", resume=True) as journal:
+        resumed = search(problem, SerialPool(problem), journal, **kwargs)
+    assert resumed.reused == 16
+    assert np.array_equal(resumed.x, whole.x) and resumed.score.cost == whole.score.cost
+
+
+def test_a_journal_of_another_tuning_is_refused(tmp_path):
+    from pilsim.errors import ConfigError
+
+    path = tmp_path / "j.jsonl"
+    with Journal(path, "one", resume=False):
+        pass
+    with pytest.raises(ConfigError, match="journal of another study tuning"):
+        Journal(path, "two", resume=True)
+
+
+def test_no_feasible_candidate_means_no_result(small, tmp_path):
+    setup, _ = small
+    # 1 % of the envelope: even the smallest scales overrun it.
+    text = SMALL.replace("beat_no_motion = false", "beat_no_motion = false\nmax_usage = 0.01\nclosed_loop_check = false")
+    path = tmp_path / "impossible.toml"
+    path.write_text(text, encoding="utf-8")
+    result = run_study(load_tuning(path), tmp_path / "journal.jsonl")
+    assert result.tuned is None and not result.success
+    assert not result.tuned_score.feasible
+    assert "envelope usage above max_usage" in result.tuned_score.violations
+
+
+@pytest.mark.slow
+def test_pil_tune_study_writes_a_paste_ready_table_and_its_page(tmp_path):
+    from click.testing import CliRunner
+
+    from pilsim.cli import main
+
+    path = tmp_path / "small.toml"
+    path.write_text(SMALL, encoding="utf-8")
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["tune", str(path), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["kind"] == "study" and summary["success"] and summary["feasible"]
+    task = summary["tasks"][0]
+    # No motion feedback: the closed-loop figures are the replay's, exactly.
+    assert task["closed_minus_replay"] == {"start": 0.0, "tuned": 0.0}
+    assert task["tuned"]["envelope"]["max_usage"] <= 0.7
+    assert task["start"]["envelope"]["max_usage"] > 0.7
+    tuned = (out / "tuned-cueing.toml").read_text()
+    import tomllib
+
+    cueing = CueingConfig.model_validate(tomllib.loads(tuned)["cueing"])
+    assert cueing.sway.scale == pytest.approx(summary["values"]["sway.scale"], rel=1e-12)
+    page = (out / "study.html").read_text()
+    assert page.count("data:image/png;base64,") == 1 and "Before and after" in page
+    # A second search into the same folder is refused; --resume takes its journal.
+    again = CliRunner().invoke(main, ["tune", str(path), "--out", str(out)])
+    assert again.exit_code == 2 and "holds another run" in again.output
