@@ -188,3 +188,73 @@ def test_pil_tune_study_writes_a_paste_ready_table_and_its_page(tmp_path):
     # A second search into the same folder is refused; --resume takes its journal.
     again = CliRunner().invoke(main, ["tune", str(path), "--out", str(out)])
     assert again.exit_code == 2 and "holds another run" in again.output
+
+
+def test_a_pilot_who_feels_the_motion_gets_the_closed_loop_difference_reported(tmp_path):
+    # The same encounter flown with roll-rate motion feedback: the recorded motion is then the
+    # start cueing's, the replay of another candidate an approximation, and the closed-loop check
+    # measures by how much.
+    scenario = tmp_path / "feels.toml"
+    scenario.write_text((EXPERIMENTS / "wake-encounter.toml").read_text()
+                        + "\n[pilot.roll]\nmotion_feedback_s = 0.3\n", encoding="utf-8")
+    text = SMALL.replace(str(EXPERIMENTS / "wake-encounter.toml"), str(scenario)).replace(
+        "max_evaluations = 24", "max_evaluations = 8")
+    path = tmp_path / "feels-study.toml"
+    path.write_text(text, encoding="utf-8")
+    result = run_study(load_tuning(path), tmp_path / "journal.jsonl")
+    check = result.checks[0]
+    assert check.task.motion_feedback
+    assert result.tuned is not None
+    # The start's closed loop is the recording itself; the result's differs from its replay.
+    assert check.difference("start") == 0.0
+    assert check.difference("tuned") > 1e-6
+    from pilsim.tuning.study.tables import check_metrics, study_markdown
+
+    start, tuned, source = check_metrics(check)
+    assert source == "closed loop" and tuned is check.tuned_closed
+    assert "pilot feels the motion" in study_markdown(result)
+
+
+@pytest.mark.slow
+def test_the_dask_pool_gives_the_serial_result(small, tmp_path):
+    from pilsim.tuning.study.pool import DaskPool
+
+    _, problem = small
+    results = []
+    for i, pool in enumerate((SerialPool(problem), DaskPool(problem, 2, None))):
+        with pool, Journal(tmp_path / f"j{i}.jsonl", "sig", resume=False) as journal:
+            results.append(search(problem, pool, journal, max_evaluations=16, max_minutes=None, population=4,
+                                  seed=2))
+    assert np.array_equal(results[0].x, results[1].x)
+    assert results[0].score.cost == results[1].score.cost
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_pil_tune_resumably(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    text = SMALL.replace("max_evaluations = 24", "max_evaluations = 400")
+    path = tmp_path / "long.toml"
+    path.write_text(text, encoding="utf-8")
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "pilsim.cli", "tune", str(path), "--out", str(out)]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    journal = out / "journal.jsonl"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and (not journal.exists() or len(journal.read_text().splitlines()) < 20):
+        time.sleep(0.2)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert "--resume" in err and "Traceback" not in err
+    kept = len(journal.read_text().splitlines()) - 1
+    assert kept >= 19
+    resumed = subprocess.run([*command, "--resume"], capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["search"]["reused"] == kept  # the journal holds whole generations only
+    assert summary["search"]["evaluations"] == 400
