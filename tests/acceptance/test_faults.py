@@ -80,6 +80,7 @@ def _one_line(stderr: bytes | str) -> str:
 
 # -- SIGTERM ------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("to_group", [False, True], ids=["process", "process-group"])
+@pytest.mark.slow
 def test_sigterm_closes_the_log_and_exits_143(tmp_path, to_group):
     out = tmp_path / "out"
     process = _pil("run", str(_scenario(tmp_path)), "--out", str(out), "--realtime", new_session=True)
@@ -101,6 +102,7 @@ def test_sigterm_closes_the_log_and_exits_143(tmp_path, to_group):
     assert not (out / LOCK_NAME).exists()
 
 
+@pytest.mark.slow
 def test_sigterm_before_results_leaves_nothing(tmp_path):
     out = tmp_path / "omct"
     process = _pil("omct", str(EXPERIMENTS / "omct-default.toml"), "--out", str(out))
@@ -126,6 +128,7 @@ def small_disk(tmp_path):
     subprocess.run(["umount", "-l", str(mount)], check=False)
 
 
+@pytest.mark.slow
 def test_full_disk_fails_in_one_line_and_keeps_log_and_metrics(tmp_path, small_disk):
     out = small_disk / "run"
     process = _pil("run", str(_scenario(tmp_path, duration=60.0)), "--out", str(out))
@@ -203,6 +206,7 @@ def test_metrics_that_cannot_be_written_are_named_in_the_one_line(tmp_path, monk
 
 
 # -- one output folder, two commands ------------------------------------------------------------------
+@pytest.mark.slow
 def test_a_folder_in_use_or_holding_a_run_is_refused(tmp_path):
     out = tmp_path / "out"
     first = _pil("run", str(_scenario(tmp_path, name="first")), "--out", str(out), "--realtime")
@@ -257,6 +261,7 @@ def test_an_unwritable_folder_is_refused_before_computing(tmp_path):
 
 
 # -- a flooded live port ------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_a_flooded_live_port_does_not_stall_the_loop(tmp_path):
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
         probe.bind(("127.0.0.1", 0))

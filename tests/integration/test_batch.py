@@ -92,6 +92,7 @@ def test_table_has_one_row_per_run_and_failures_are_recorded(local_batch):
     assert "2 completed, 1 diverged, 1 failed" in result.output
 
 
+@pytest.mark.slow
 def test_every_record_follows_the_metrics_schema(local_batch):
     jsonschema = pytest.importorskip("jsonschema")
     from pilsim.metrics.schema import metrics_schema
@@ -206,6 +207,7 @@ def _complete(spec, out_dir):
     return write_record(spec, out_dir, {"status": "completed", "frames": 1}, elapsed_s=0.0, worker="test")
 
 
+@pytest.mark.slow
 def test_a_pool_that_breaks_between_two_runs_is_renewed(local_batch, tmp_path):
     # A worker that dies after the last results came in makes the next submit raise at once.
     from concurrent.futures.process import BrokenProcessPool

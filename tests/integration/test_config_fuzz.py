@@ -38,6 +38,8 @@ from pilsim.scenario.model import Scenario
 from pilsim.signals import AircraftMotion
 from tests.conftest import EXPERIMENTS
 
+pytestmark = pytest.mark.slow  # each test here needs seconds (runs, reports, processes)
+
 FUZZ = settings(max_examples=400, deadline=None, print_blob=True,
                 suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 OTHERS = settings(max_examples=100, deadline=None, print_blob=True,

@@ -17,6 +17,8 @@ from pilsim.ident.session import excitation_for, run_identification, simulate
 from pilsim.scenario import validate_model
 from pilsim.scenario.identify import IdentifyConfig
 
+pytestmark = pytest.mark.slow  # each test here needs seconds (runs, reports, processes)
+
 SMALL = """
 name = "small"
 rate_hz = 120.0

@@ -100,6 +100,7 @@ def test_continuous_system_at_1200_hz_and_decimated_to_120_hz(continuous_test):
     _assert_matches(df120, _analytic(df120.frequency_hz))
 
 
+@pytest.mark.slow
 def test_input_kind_conversion_and_command_delay_removal(continuous_test):
     ex, acc = continuous_test
     # Treat the command as an acceleration command (derive it from the position: -w^2 x), and

@@ -33,6 +33,8 @@ from pilsim.scenario.model import Scenario
 from pilsim.scenario.record import RecordConfig
 from pilsim.signals import AircraftMotion, PilotControls
 
+pytestmark = pytest.mark.slow  # each test here needs seconds (runs, reports, processes)
+
 RATE_HZ = 120.0
 DURATION_S = 3.0
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

@@ -43,6 +43,7 @@ def test_nominal_filter_misses_and_tuned_filter_meets_the_paper_mask(paper_examp
     assert paper.worst_phase_margin_deg < -40.0
 
 
+@pytest.mark.slow
 def test_tuned_filter_meets_the_mask_on_the_simulated_total_path(paper_example):
     # Verification by simulation: the total sway path identified with the tuned cueing, tilt
     # off, at the AGARD frequencies inside 1-3 Hz (1.17 and 2.93 Hz).
@@ -53,6 +54,7 @@ def test_tuned_filter_meets_the_mask_on_the_simulated_total_path(paper_example):
     assert verification.tau1_s == pytest.approx(4 / 120, abs=1e-12)
 
 
+@pytest.mark.slow
 def test_tuned_filter_meets_the_mask_by_an_independent_computation(paper_example):
     # scipy's response of the tuned filter as read back from the written table, times the
     # platform DF at its own identified points inside the band (no interpolation).
