@@ -12,7 +12,6 @@ Targets are reported against, never asserted (:data:`TARGETS`).
 
 from __future__ import annotations
 
-import io
 import os
 import time
 from pathlib import Path
@@ -36,14 +35,31 @@ TARGETS: dict[str, tuple[str, float]] = {
 
 
 def realtime(scenario: Scenario, path: Path, *, seconds: float) -> dict[str, Any]:
-    """(c) Frame lateness and overruns of a paced run of ``seconds`` simulated (= wall) seconds."""
+    """(c) Frame lateness and overruns of a paced run of ``seconds`` simulated (= wall) seconds.
+
+    The run logs into a file, as ``pil run --realtime`` does (the log is written by a forked
+    process). Beside it, the machine's own lateness: the same pacer for the same frames with no
+    work at all. A virtual machine whose host takes its cores away now and then shows stalls
+    there that no program in it can avoid; an overrun of the run that the empty pacer also has
+    is the machine's, not the pipeline's.
+    """
+    import tempfile
+
+    from pilsim.runner.pacing import REALTIME_PRIORITY, RealtimePacer
     from pilsim.runner.setup import execute, prepare_run
 
     paced = scenario.with_simulation(duration_s=seconds)
-    with prepare_run(paced, path, realtime=True) as prepared:
-        result = execute(prepared, io.BytesIO())
+    with tempfile.TemporaryDirectory(prefix="pilsim-bench-") as scratch:
+        with prepare_run(paced, path, realtime=True) as prepared, (Path(scratch) / "run.mcap").open("wb") as stream:
+            result = execute(prepared, stream)
+    empty = RealtimePacer(scenario.simulation.dt_s, priority=REALTIME_PRIORITY)
+    try:
+        for k in range(int(round(seconds * scenario.simulation.rate_hz))):
+            empty.wait(k)
+    finally:
+        empty.close()
     return {"seconds": seconds, "rate_hz": scenario.simulation.rate_hz, "status": result.status.value,
-            **(result.pacing or {})}
+            **(result.pacing or {}), "empty_pacer": empty.summary()}
 
 
 def batch_throughput(path: Path, out_root: Path, *, runs: int = 16, duration_s: float = 20.0) -> dict[str, Any]:
@@ -140,7 +156,12 @@ def format_bench(figures: dict[str, Any]) -> str:
         c = figures["realtime"]
         lines.append(f"  (c) real time {c['seconds']:g} s at {c['rate_hz']:g} Hz: lateness p50 "
                      f"{c.get('lateness_p50_ms', 0):.3f} ms, p99 {c.get('lateness_p99_ms', 0):.3f} ms, max "
-                     f"{c.get('lateness_max_ms', 0):.3f} ms, overruns {c.get('overruns', 0)} of {c.get('frames', 0)} frames")
+                     f"{c.get('lateness_max_ms', 0):.3f} ms, overruns {c.get('overruns', 0)} of {c.get('frames', 0)} frames "
+                     f"({c.get('scheduling', 'normal')})")
+        e = c.get("empty_pacer")
+        if e:
+            lines.append(f"      the machine itself (the pacer with no work, same frames): p99 {e['lateness_p99_ms']:.3f} ms, "
+                         f"max {e['lateness_max_ms']:.3f} ms, overruns {e['overruns']}")
     if "batch" in figures:
         d = figures["batch"]
         w1, w2 = d["workers"]["1"], d["workers"]["2"]

@@ -11,7 +11,7 @@ from typing import IO
 
 from pilsim import __version__
 from pilsim.runner.frame_loop import run_frames
-from pilsim.runner.pacing import RealtimePacer
+from pilsim.runner.pacing import REALTIME_PRIORITY, RealtimePacer
 from pilsim.runner.pipeline import Pipeline, build_pipeline, find_aircraft
 from pilsim.runner.result import RunResult
 from pilsim.runner.run_log import open_log
@@ -73,7 +73,7 @@ def execute(pipe: Pipeline, stream: IO[bytes], *, native: bool = True, forked: b
         return open_log(stream, record, pipe.records, record.start_time_ns, metadata, columns, forked=forked)
 
     realtime = pipe.realtime
-    pacer = RealtimePacer(scenario.simulation.dt_s) if realtime else None
+    pacer = RealtimePacer(scenario.simulation.dt_s, priority=REALTIME_PRIORITY) if realtime else None
     if realtime:
         # Everything built during set-up (JSBSim, models, imports) is long-lived: moving it out of
         # the collector's reach keeps full collections short, so they do not make a frame late.
@@ -82,6 +82,8 @@ def execute(pipe: Pipeline, stream: IO[bytes], *, native: bool = True, forked: b
     try:
         result, columns = run_frames(pipe, log_over, pacer=pacer, native=native, threaded=threaded)
     finally:
+        if pacer is not None:
+            pacer.close()
         if realtime:
             gc.unfreeze()
     return result.with_columns(columns)
