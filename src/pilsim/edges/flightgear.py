@@ -265,9 +265,19 @@ class FlightGearSender:
 
     def step(self, time_s: float, state: FdmState) -> bool:
         """Send ``state`` if the visual clock advanced; return whether a packet went out."""
+        return self.due(time_s) and self.send(state)
+
+    def due(self, time_s: float) -> bool:
+        """Count a frame at ``time_s``; True when it is the one to send (then call :meth:`send`).
+
+        Apart from :meth:`step` so that a caller builds the :class:`FdmState` only for the
+        frames that are sent.
+        """
         self.frames += 1
-        if not self._clock.tick(time_s):
-            return False
+        return self._clock.tick(time_s)
+
+    def send(self, state: FdmState) -> bool:
+        """Pack and send ``state`` now; return whether it went out (refusals and failures are counted)."""
         try:
             packet = pack_fdm(state)
         except ValueError:

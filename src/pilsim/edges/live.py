@@ -1,4 +1,6 @@
-"""Live view: a Foxglove WebSocket server fed pre-encoded JSON messages (foxglove-sdk, extra ``live``).
+"""Live view: a Foxglove WebSocket server fed pre-encoded messages (foxglove-sdk, extra ``live``).
+
+Channels are JSON (the 3D scene) or CDR (the log's records, the log's own payloads).
 
 The server runs on foxglove-sdk's own (Rust) threads. :meth:`LiveServer.publish` hands the bytes
 to the SDK, which queues them per connected client and drops the oldest data message when a slow
@@ -20,6 +22,7 @@ in ns (both little-endian), payload.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import orjson
@@ -29,13 +32,49 @@ from pilsim.errors import SetupError
 _INSTALL_HINT = "the live view needs foxglove-sdk: pip install 'pilsim[live]'"
 
 
+@dataclass(frozen=True, slots=True)
+class ChannelSpec:
+    """A channel's schema and message encoding (Foxglove WebSocket protocol ``advertise`` fields).
+
+    Attributes
+    ----------
+    schema_name : str
+    schema_encoding : str
+        ``"jsonschema"`` or ``"ros2msg"``.
+    schema_data : bytes
+        The schema text.
+    message_encoding : str
+        ``"json"`` or ``"cdr"``.
+    """
+
+    schema_name: str
+    schema_encoding: str
+    schema_data: bytes
+    message_encoding: str
+
+    @classmethod
+    def json(cls, schema_name: str, schema: dict) -> ChannelSpec:
+        """A JSON channel with its JSON schema."""
+        return cls(schema_name, "jsonschema", orjson.dumps(schema), "json")
+
+    @classmethod
+    def cdr(cls, schema_name: str, ros2msg: str) -> ChannelSpec:
+        """A CDR channel with its ROS 2 ``.msg`` schema (the log's encoding, :mod:`pilsim.record.cdr`)."""
+        return cls(schema_name, "ros2msg", ros2msg.encode(), "cdr")
+
+
+def _spec(value: ChannelSpec | tuple[str, dict]) -> ChannelSpec:
+    return value if isinstance(value, ChannelSpec) else ChannelSpec.json(*value)
+
+
 class LiveServer:
     """A Foxglove WebSocket server with one JSON channel per topic.
 
     Parameters
     ----------
-    channels : mapping of str to (str, dict)
-        ``{topic: (schema name, JSON schema)}``, e.g. :func:`pilsim.edges.scene.scene_channels`.
+    channels : mapping of str to ChannelSpec or (str, dict)
+        ``{topic: spec}``; a pair ``(schema name, JSON schema)`` is a JSON channel, e.g.
+        :func:`pilsim.edges.scene.scene_channels`.
     host : str
         Address to listen on (loopback by default).
     port : int
@@ -60,7 +99,7 @@ class LiveServer:
 
     def __init__(
         self,
-        channels: Mapping[str, tuple[str, dict]],
+        channels: Mapping[str, ChannelSpec | tuple[str, dict]],
         *,
         host: str = "127.0.0.1",
         port: int = 8765,
@@ -76,14 +115,15 @@ class LiveServer:
             self._server = foxglove.start_server(name=name, host=host, port=port, context=self._context)
         except (RuntimeError, OSError, ValueError) as exc:  # the SDK raises FoxgloveError (a RuntimeError)
             raise SetupError(f"{key}.port", f"cannot serve on {host}:{port}: {exc}") from None
+        specs = {topic: _spec(value) for topic, value in channels.items()}
         self._channels = {
             topic: foxglove.Channel(
                 topic,
-                schema=foxglove.Schema(name=schema_name, encoding="jsonschema", data=orjson.dumps(schema)),
-                message_encoding="json",
+                schema=foxglove.Schema(name=spec.schema_name, encoding=spec.schema_encoding, data=spec.schema_data),
+                message_encoding=spec.message_encoding,
                 context=self._context,
             )
-            for topic, (schema_name, schema) in channels.items()
+            for topic, spec in specs.items()
         }
         self.published = 0
         self.failed = 0

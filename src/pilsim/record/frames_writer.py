@@ -12,10 +12,11 @@ date (issue: a log that starts in 1970); the metadata holds the start time.
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import IO
 
 import numpy as np
+import orjson
 
 from pilsim.record.cdr import encode_messages, ros2msg_schema, schema_name
 from pilsim.scenario.record import Compression, RecordConfig
@@ -38,9 +39,13 @@ class FramesWriter:
         Record types to log, each with ``TOPIC`` (:mod:`pilsim.fields`).
     start_time_ns : int
         Log time of simulation time 0.
+    json_channels : mapping of str to (str, dict)
+        Further topics of JSON messages, ``{topic: (schema name, JSON schema)}`` (the 3D scene),
+        written with :meth:`write_payloads`.
     """
 
-    def __init__(self, stream: IO[bytes], config: RecordConfig, *, records: Sequence[type], start_time_ns: int) -> None:
+    def __init__(self, stream: IO[bytes], config: RecordConfig, *, records: Sequence[type], start_time_ns: int,
+                 json_channels: Mapping[str, tuple[str, dict]] | None = None) -> None:
         import foxglove
         from foxglove.mcap import MCAPCompression, MCAPWriteOptions
 
@@ -53,6 +58,11 @@ class FramesWriter:
                                      data=ros2msg_schema(record).encode())
             channel = foxglove.Channel(record.TOPIC, schema=schema, message_encoding="cdr", context=self._context)
             self._channels[record] = channel.base
+        self._json_channels = {}
+        for topic, (name, json_schema) in (json_channels or {}).items():
+            schema = foxglove.Schema(name=name, encoding="jsonschema", data=orjson.dumps(json_schema))
+            channel = foxglove.Channel(topic, schema=schema, message_encoding="json", context=self._context)
+            self._json_channels[topic] = channel.base
         # One compression thread: the writer already runs beside the frame loop, on the other core.
         options = MCAPWriteOptions(compression=compression, chunk_size=config.chunk_size_bytes,
                                    compression_threads=0, profile=PROFILE)
@@ -81,6 +91,14 @@ class FramesWriter:
             deque(map(self._channels[record].log, encode_messages(record, rows), times), maxlen=0)
             count += len(times)
         self.messages_written += count
+
+    def write_payloads(self, topic: str, times_ns: np.ndarray, payloads: Sequence[bytes]) -> None:
+        """Write pre-encoded messages of a JSON topic given at construction, at simulation times ``times_ns``."""
+        if len(times_ns) != len(payloads):
+            raise ValueError(f"{topic}: {len(times_ns)} log times for {len(payloads)} messages")
+        times = (np.asarray(times_ns, dtype=np.int64) + self.start_time_ns).tolist()
+        deque(map(self._json_channels[topic].log, payloads, times), maxlen=0)
+        self.messages_written += len(times)
 
     def flush(self) -> None:
         """Push the open chunk to the stream (a killed run keeps what was flushed)."""

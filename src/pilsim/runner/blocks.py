@@ -65,7 +65,7 @@ class Blocks:
     Attributes
     ----------
     pilot : object
-        Scripted, synthetic, replay or live.
+        Scripted, synthetic, replay, live or joystick.
     wake, gusts : block or None
     cueing, platform, perception
         The motion chain.
@@ -79,7 +79,7 @@ class Blocks:
     perception: CuePerception
 
     def close(self) -> None:
-        """Release what the pilot holds (the live input's socket)."""
+        """Release what the pilot holds (the live input's socket, the joystick)."""
         close = getattr(self.pilot, "close", None)
         if close is not None:
             close()
@@ -94,6 +94,11 @@ def _pilot(scenario: Scenario, scenario_path: Path, trim: AircraftMotion, *, rea
         return SyntheticPilot(config, sim.dt_s, block_seed(sim.seed, "pilot"), trim)
     if config.kind == "replay":
         return ReplayPilot(config, read_joystick_log(scenario_path.parent / config.file, config))
+    if config.kind == "joystick":
+        # A person flies it: the run is paced whatever the command line says (pilsim.runner.pipeline).
+        from pilsim.edges.joystick import JoystickPilot
+
+        return JoystickPilot(config)
     if not realtime:
         raise SetupError("pilot.kind", "live joystick input needs a --realtime run")
     key = None if config.signing_key_file is None else read_signing_key(scenario_path.parent / config.signing_key_file)

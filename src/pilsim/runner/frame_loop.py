@@ -38,6 +38,7 @@ from pilsim.pilot.live import LiveInput
 from pilsim.platform import PlatformState
 from pilsim.runner import kernels as K
 from pilsim.runner.columns import Columns
+from pilsim.runner.human import HumanInput
 from pilsim.runner.pacing import RealtimePacer
 from pilsim.runner.pipeline import Pipeline
 from pilsim.runner.result import RunResult, RunStatus
@@ -150,12 +151,12 @@ def run_frames(
     columns = Columns(pipe.records, n_frames, scratch=_scratch(pipe), dt_ns=1e9 / sim.rate_hz,
                       shared=open_log is not None)
     arrays = columns.arrays
-    controls, live_rows, wake_rows, gust_rows = (arrays[r] for r in (PilotControls, LiveInput, WakeDiagnostics,
-                                                                      GustLoads))
+    controls, wake_rows, gust_rows = (arrays[r] for r in (PilotControls, WakeDiagnostics, GustLoads))
     aircraft, cueing, platform, perception = (arrays[r] for r in (AircraftMotion, CueingOutput, PlatformState,
                                                                    PerceivedCues))
     motion = MotionChain(pipe)
-    flight, live = pipe.flight, pipe.live
+    flight, human, edges = pipe.flight, pipe.human, pipe.edges
+    human_rows = arrays[human.record] if human is not None else None
     handles = flight.native() if native else None
     synthetic = pipe.synthetic
     pilot_args = (synthetic.params, synthetic.state, synthetic.counters, synthetic.noise)
@@ -167,7 +168,7 @@ def run_frames(
     raw = np.empty(len(RAW_PROPERTIES))
     jsb = np.zeros(flight.n_inputs)
     in_loop = pipe.motion_in_loop
-    stepwise = pacer is not None or live is not None
+    stepwise = pacer is not None or human is not None
     chain = motion.blocks()
     flush_frames = max(1, int(round(scenario.record.flush_interval_s / dt_s)))
     flushed = [0]
@@ -206,6 +207,7 @@ def run_frames(
 
     status, reason, detail, trace = RunStatus.COMPLETED, None, None, None
     done, first = 0, 0
+    stopped_at: int | None = None
     writer = open_log(columns) if open_log is not None else None
     sink = BlockSink(work, threaded=threaded)
     start = wall_clock()
@@ -217,15 +219,22 @@ def run_frames(
         code = K.decide(ctl, table, 0, initial, np.zeros(3), *pilot_args, *wake_args, *gust_args,
                         controls[0], wake_rows[0], gust_rows[0], jsb)
         _check_decision(pipe, code, initial, 0)
+        if human is not None and human.waits_for_start:
+            human.wait_for_start(dt_s)
         start = wall_clock()
         while done < n_frames:
             if pacer is not None:
                 pacer.wait(done)
-            if live is not None:
-                _live_inputs(pipe, live, controls[done], live_rows[done], jsb, done * dt_s)
+            if human is not None:
+                _human_inputs(pipe, human, controls[done], human_rows[done], jsb, done * dt_s)
+                if human.stop_requested:
+                    stopped_at = done
+                    break
             n = 1 if stepwise or handles is None else min(first + chunk_frames - done, n_frames - done)
             m, code = advance(done, n)
             done += m
+            if edges is not None and m:
+                edges.frames(columns, done - m, done)
             if code == K.PLATFORM_NOISE:
                 pipe.platform.refill_noise()
             elif code in _DIVERGED:
@@ -240,6 +249,8 @@ def run_frames(
     except (Exception, KeyboardInterrupt) as exc:  # noqa: BLE001 - any way out after start must close the log
         status, reason, detail, trace = _stopped_by(exc)
     finally:
+        if edges is not None:
+            edges.finish()
         try:
             try:
                 sink.put(first, done - first)
@@ -259,10 +270,13 @@ def run_frames(
                     if status is RunStatus.COMPLETED:
                         status, reason, detail, trace = _stopped_by(exc)
     wall = wall_clock() - start
+    if stopped_at is not None and status is RunStatus.COMPLETED:
+        reason, detail = "pilot_stop", f"stopped with the stop-run button at t = {stopped_at * dt_s:.3f} s"
     metrics: dict[str, Any] = {"pilot": {"kind": type(pipe.pilot).__name__}}
-    if live is not None:
-        metrics["pilot"].update(packets=live.packets, malformed=live.malformed, dropped=live.dropped,
-                                 throttled=live.throttled, fallbacks=live.fallbacks)
+    if human is not None:
+        metrics["pilot"].update(human.metrics())
+    if edges is not None:
+        metrics["edges"] = edges.metrics()
     frames = columns.frames
     result = RunResult(status=status, reason=reason, detail=detail, frames=frames, sim_time_s=frames * dt_s,
                        wall_time_s=wall, pacing=pacer.summary() if pacer is not None else None,
@@ -316,12 +330,11 @@ def _check_decision(pipe: Pipeline, code: int, aircraft: np.ndarray, k: int) -> 
     raise RuntimeError(f"unexpected loop code {code}")
 
 
-def _live_inputs(pipe: Pipeline, live, row: np.ndarray, live_row: np.ndarray, jsb: np.ndarray,
-                 time_s: float) -> None:
-    """The live joystick's inputs for a frame (its controls row), and JSBSim's commands from them."""
-    controls = live.step(time_s)
+def _human_inputs(pipe: Pipeline, human: HumanInput, row: np.ndarray, state_row: np.ndarray, jsb: np.ndarray,
+                  time_s: float) -> None:
+    """A live pilot's inputs for a frame (its controls row, its link state), and JSBSim's commands from them."""
+    controls = human.take(time_s, state_row)
     row[0:4] = (controls.aileron, controls.elevator, controls.rudder, controls.throttle)
-    live_row[:] = LiveInput.row_of(live)
     ctl = pipe.ctl
     for i in range(3):
         command = min(max(ctl[K.LOOP.TRIM + i] + row[i], -1.0), 1.0)

@@ -24,10 +24,13 @@ from pilsim.flight.catalog import aircraft_search_dirs, find_aircraft
 from pilsim.flight.jsbsim_flight import JSBSimFlight
 from pilsim.perception import CuePerception, PerceivedCues
 from pilsim.fields import layout
-from pilsim.pilot import LiveMavlinkPilot, SyntheticPilot
+from pilsim.pilot import SyntheticPilot
+from pilsim.edges.joystick_record import JoystickInput
 from pilsim.pilot.live import LiveInput
 from pilsim.platform import HexapodPlatform, PlatformState
 from pilsim.runner.blocks import block_seed, build_blocks, built
+from pilsim.runner.edges import RunEdges, build_edges, needs_motion_rows
+from pilsim.runner.human import HumanInput, human_input
 from pilsim.runner.kernels import LOOP
 from pilsim.scenario.model import Scenario
 from pilsim.scenario.pilot import SyntheticPilotConfig
@@ -49,7 +52,7 @@ class Pipeline:
         Resolved: every value the run uses (follower geometry from the aircraft).
     flight : JSBSimFlight
     pilot : object
-        The pilot block (scripted, synthetic, replay or live).
+        The pilot block (scripted, synthetic, replay, live or joystick).
     cueing, platform, perception
         The motion blocks.
     wake, gusts : block or None
@@ -60,6 +63,9 @@ class Pipeline:
     records : tuple of type
         The record types of the log, in the order of their log times within a frame.
     realtime : bool
+        Paced to the wall clock (``--realtime``, and always with a joystick pilot).
+    edges : RunEdges or None
+        The enabled edges (visual, rig output, live view).
     """
 
     scenario: Scenario
@@ -75,6 +81,7 @@ class Pipeline:
     records: tuple[type, ...]
     realtime: bool = False
     synthetic: SyntheticPilot = field(repr=False, default=None)  # type: ignore[assignment]
+    edges: RunEdges | None = None
 
     @property
     def n_frames(self) -> int:
@@ -83,9 +90,19 @@ class Pipeline:
         return int(round(sim.duration_s * sim.rate_hz))
 
     @property
-    def live(self) -> LiveMavlinkPilot | None:
-        """The live input, if the pilot is one."""
-        return self.pilot if isinstance(self.pilot, LiveMavlinkPilot) else None
+    def human(self) -> HumanInput | None:
+        """The live input (MAVLink stream or joystick), if the pilot is one."""
+        return human_input(self.pilot)
+
+    @property
+    def native_threads(self) -> bool:
+        """Threads outside Python's knowledge may run: the live view's server, SDL's joystick code."""
+        return self.scenario.output.live.enabled or self.scenario.pilot.kind == "joystick"
+
+    @property
+    def logs_scene(self) -> bool:
+        """The log gets the 3D scene topics (:mod:`pilsim.runner.scene_log`)."""
+        return self.scenario.output.logs_scene
 
     @property
     def motion_in_loop(self) -> bool:
@@ -93,7 +110,9 @@ class Pipeline:
         return bool(self.ctl[LOOP.MOTION_IN_LOOP])
 
     def close(self) -> None:
-        """Release the flight model and the live input."""
+        """Release the edges, the live input and the flight model."""
+        if self.edges is not None:
+            self.edges.close()
         close = getattr(self.pilot, "close", None)
         if close is not None:
             close()
@@ -135,10 +154,15 @@ def _control_array(scenario: Scenario, flight: JSBSimFlight, *, mode: float, mot
 
 
 def build_pipeline(scenario: Scenario, scenario_path: Path, *, realtime: bool = False) -> Pipeline:
-    """Build and trim every block of ``scenario``; every set-up failure is a :class:`ConfigError`."""
+    """Build and trim every block of ``scenario``; every set-up failure is a :class:`ConfigError`.
+
+    A joystick pilot is a person at the controls: the run is paced then, ``realtime`` or not.
+    """
     source = find_aircraft(scenario, scenario_path)
+    realtime = realtime or scenario.pilot.kind == "joystick"
     flight = None
     blocks = None
+    edges = None
     try:
         sim = scenario.simulation
         dt_s = sim.dt_s
@@ -151,17 +175,24 @@ def build_pipeline(scenario: Scenario, scenario_path: Path, *, realtime: bool = 
         pilot = blocks.pilot
         synthetic = pilot if isinstance(pilot, SyntheticPilot) else SyntheticPilot(
             SyntheticPilotConfig(kind="synthetic"), dt_s, 0, flight.motion())
-        mode = 1.0 if isinstance(pilot, SyntheticPilot) else 2.0 if isinstance(pilot, LiveMavlinkPilot) else 0.0
+        mode = 1.0 if isinstance(pilot, SyntheticPilot) else 2.0 if human_input(pilot) is not None else 0.0
         n = int(round(sim.duration_s * sim.rate_hz))
         table = _pilot_table(pilot, n, dt_s) if mode == 0.0 else np.zeros((1, 4))
-        ctl = _control_array(scenario, flight, mode=mode, motion_in_loop=_feels_motion(scenario.pilot),
+        # The rig output and the live view take the motion chain's rows frame by frame: the chain
+        # runs in the loop then (the same rows as block by block, kernels.motion_rows).
+        in_loop = _feels_motion(scenario.pilot) or needs_motion_rows(scenario)
+        ctl = _control_array(scenario, flight, mode=mode, motion_in_loop=in_loop,
                              wake=blocks.wake is not None, gusts=blocks.gusts is not None)
+        records = logged_records(scenario)
+        edges = build_edges(scenario, records, (float(flight.conversion[0]), float(flight.conversion[1])))
         return Pipeline(
             scenario=scenario, flight=flight, pilot=pilot, cueing=blocks.cueing, platform=blocks.platform,
             perception=blocks.perception, wake=blocks.wake, gusts=blocks.gusts, ctl=ctl, table=table,
-            records=logged_records(scenario), realtime=realtime, synthetic=synthetic,
+            records=records, realtime=realtime, synthetic=synthetic, edges=edges,
         )
     except SetupError as exc:
+        if edges is not None:
+            edges.close()
         if blocks is not None:
             blocks.close()
         if flight is not None:
@@ -174,6 +205,8 @@ def logged_records(scenario: Scenario) -> tuple[type, ...]:
     records: list[type] = [PilotControls]
     if scenario.pilot.kind == "live":
         records.append(LiveInput)
+    elif scenario.pilot.kind == "joystick":
+        records.append(JoystickInput)
     if scenario.disturbance.wake.enabled:
         records.append(WakeDiagnostics)
     return (*records, AircraftMotion, CueingOutput, PlatformState, PerceivedCues)

@@ -21,29 +21,55 @@ import signal
 import sys
 import threading
 import traceback
-from collections.abc import Callable, Sequence
-from typing import IO, Any
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import IO, Any, Protocol
 
 from pilsim.record.frames_writer import FramesWriter
 from pilsim.runner.columns import Columns
 from pilsim.scenario.record import RecordConfig
 
-__all__ = ["ForkedLog", "InlineLog", "can_fork", "open_log"]
+__all__ = ["DerivedTopics", "ForkedLog", "InlineLog", "can_fork", "open_log"]
+
+
+class DerivedTopics(Protocol):
+    """Topics of JSON messages made from a block's rows as it is logged (the 3D scene)."""
+
+    def channels(self) -> Mapping[str, tuple[str, dict]]:
+        """``{topic: (schema name, JSON schema)}``."""
+
+    def messages(self, columns: Columns, first: int, n: int) -> Iterable[tuple[str, Any, Sequence[bytes]]]:
+        """``(topic, simulation times in ns, payloads)`` of frames ``first .. first + n``."""
 
 
 def _blocks(columns: Columns, records: Sequence[type], first: int, n: int) -> list:
     return [(r, columns.times_ns(r, first, first + n), columns.arrays[r][first:first + n]) for r in records]
 
 
+def _new_writer(stream: IO[bytes], config: RecordConfig, records: Sequence[type], start_time_ns: int,
+                derived: DerivedTopics | None) -> FramesWriter:
+    return FramesWriter(stream, config, records=records, start_time_ns=start_time_ns,
+                        json_channels=derived.channels() if derived is not None else None)
+
+
+def _write(writer: FramesWriter, columns: Columns, records: Sequence[type], derived: DerivedTopics | None,
+           first: int, n: int) -> None:
+    writer.write_block(_blocks(columns, records, first, n))
+    if derived is not None:
+        for topic, times_ns, payloads in derived.messages(columns, first, n):
+            writer.write_payloads(topic, times_ns, payloads)
+
+
 class InlineLog:
     """Write blocks in this thread."""
 
-    def __init__(self, writer: FramesWriter, columns: Columns, records: Sequence[type]) -> None:
+    def __init__(self, writer: FramesWriter, columns: Columns, records: Sequence[type],
+                 derived: DerivedTopics | None = None) -> None:
         self._writer, self._columns, self._records = writer, columns, tuple(records)
+        self._derived = derived
 
     def write(self, first: int, n: int) -> None:
         """Encode and write frames ``first .. first + n``."""
-        self._writer.write_block(_blocks(self._columns, self._records, first, n))
+        _write(self._writer, self._columns, self._records, self._derived, first, n)
 
     def flush(self) -> None:
         """Push the open chunk to the file."""
@@ -69,10 +95,13 @@ class ForkedLog:
         where the writer opens, so a forked log gathers them in the child.
     columns : Columns
         The run's columns, in shared memory.
+    derived : DerivedTopics, optional
+        Topics made from each block's rows (in the child).
     """
 
     def __init__(self, stream: IO[bytes], config: RecordConfig, records: Sequence[type], start_time_ns: int,
-                 metadata: Callable[[], dict[str, dict[str, str]]], columns: Columns) -> None:
+                 metadata: Callable[[], dict[str, dict[str, str]]], columns: Columns,
+                 derived: DerivedTopics | None = None) -> None:
         stream.flush()
         read_cmd, write_cmd = os.pipe()
         read_ack, write_ack = os.pipe()
@@ -84,7 +113,7 @@ class ForkedLog:
                 os.close(read_ack)
                 signal.signal(signal.SIGINT, signal.SIG_IGN)
                 code = _serve(os.dup(stream.fileno()), read_cmd, write_ack, config, records, start_time_ns, metadata,
-                              columns)
+                              columns, derived)
             except BaseException:  # noqa: BLE001 - reported through the pipe or stderr, then exit
                 traceback.print_exc()
             finally:
@@ -131,21 +160,21 @@ class ForkedLog:
 
 
 def _serve(fd: int, commands: int, acks: int, config: RecordConfig, records: Sequence[type], start_time_ns: int,
-           metadata: Callable[[], dict[str, dict[str, str]]], columns: Columns) -> int:
+           metadata: Callable[[], dict[str, dict[str, str]]], columns: Columns, derived: DerivedTopics | None) -> int:
     """The child's loop: one command per line; on end of input (the parent died) finish too."""
     ack = os.fdopen(acks, "wb", buffering=0)
     try:
         # Closing the file is inside: on a full disk its last flush fails too, and that is
         # reported like any other failure, not printed.
         with os.fdopen(fd, "wb") as stream, os.fdopen(commands, "rb") as lines:
-            writer = FramesWriter(stream, config, records=records, start_time_ns=start_time_ns)
+            writer = _new_writer(stream, config, records, start_time_ns, derived)
             for name, data in metadata().items():
                 writer.add_metadata(name, data)
             for line in lines:
                 kind, *numbers = line.split()
                 if kind == b"w":
                     first, n = int(numbers[0]), int(numbers[1])
-                    writer.write_block(_blocks(columns, records, first, n))
+                    _write(writer, columns, records, derived, first, n)
                 elif kind == b"f":
                     writer.flush()
                 elif kind == b"x":
@@ -175,12 +204,12 @@ def can_fork(stream: Any) -> bool:
 
 def open_log(stream: IO[bytes], config: RecordConfig, records: Sequence[type], start_time_ns: int,
              metadata: Callable[[], dict[str, dict[str, str]]], columns: Columns, *,
-             forked: bool) -> InlineLog | ForkedLog:
+             forked: bool, derived: DerivedTopics | None = None) -> InlineLog | ForkedLog:
     """The run's log: forked when asked for and :func:`can_fork`, else inline (``metadata``
-    as for :class:`ForkedLog`)."""
+    and ``derived`` as for :class:`ForkedLog`)."""
     if forked and can_fork(stream):
-        return ForkedLog(stream, config, records, start_time_ns, metadata, columns)
-    writer = FramesWriter(stream, config, records=records, start_time_ns=start_time_ns)
+        return ForkedLog(stream, config, records, start_time_ns, metadata, columns, derived)
+    writer = _new_writer(stream, config, records, start_time_ns, derived)
     for name, data in metadata().items():
         writer.add_metadata(name, data)
-    return InlineLog(writer, columns, records)
+    return InlineLog(writer, columns, records, derived)

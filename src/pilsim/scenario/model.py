@@ -19,9 +19,15 @@ from pilsim.scenario.flight import (
 )
 from pilsim.scenario.messages import format_validation_error
 from pilsim.scenario.perception import PerceptionConfig
+from pilsim.scenario.outputs import OutputConfig
+from pilsim.scenario.pilot import ScriptedPilotConfig
+from pilsim.scenario.pilot_kinds import PilotConfig
 from pilsim.scenario.platform import PlatformConfig
-from pilsim.scenario.pilot import PilotConfig, ScriptedPilotConfig
 from pilsim.scenario.record import RecordConfig
+from pilsim.scenario.visual import VisualConfig
+
+_EDGE_TABLES = ("visual", "output")
+"""Tables of the edges (copies of the run sent outside): they change no number of the run."""
 
 
 class Scenario(ConfigModel):
@@ -43,6 +49,8 @@ class Scenario(ConfigModel):
     platform: PlatformConfig = PlatformConfig()
     perception: PerceptionConfig = PerceptionConfig()
     record: RecordConfig = RecordConfig()
+    visual: VisualConfig = VisualConfig()
+    output: OutputConfig = OutputConfig()
 
     def with_simulation(self, **changes: object) -> "Scenario":
         """The same scenario with ``[simulation]`` keys changed (e.g. ``duration_s``), validated.
@@ -65,6 +73,14 @@ class Scenario(ConfigModel):
         """Return the fully resolved configuration as JSON-compatible data.
 
         Keys whose value is None (an optional key left out) are left out here too, so the data
-        validates back into the same scenario (TOML has no null).
+        validates back into the same scenario (TOML has no null). So are the edge tables
+        (``[visual]``, ``[output]``) while they hold their defaults (everything off): they change
+        no number of the run, and a run without edges then logs the configuration, and so the
+        bytes, that it logged before the edges existed.
         """
-        return self.model_dump(mode="json", exclude_none=True)
+        data = self.model_dump(mode="json", exclude_none=True)
+        for key in _EDGE_TABLES:
+            table = getattr(self, key)
+            if table == type(table)():
+                del data[key]
+        return data

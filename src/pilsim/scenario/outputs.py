@@ -37,8 +37,24 @@ class LiveViewConfig(ConfigModel):
     port: int = Field(8765, ge=0, le=65535, description="TCP port (Foxglove's default 8765; 0: any free port).")
 
 
+class SceneLogConfig(ConfigModel):
+    """``[output.scene]``: the live view's 3D scene topics in ``run.mcap`` too, without serving it.
+
+    A run with the live view on writes them anyway; this table asks for them in any run, so
+    that a fast run replays in Foxglove's 3D panel.
+    """
+
+    enabled: bool = Field(False, description="Write /live/transforms and /live/scene into run.mcap.")
+
+
 class OutputConfig(ConfigModel):
     """``[output]``: outputs beside the log."""
 
     platform: PlatformOutputConfig = PlatformOutputConfig()
     live: LiveViewConfig = LiveViewConfig()
+    scene: SceneLogConfig = SceneLogConfig()
+
+    @property
+    def logs_scene(self) -> bool:
+        """Whether run.mcap gets the 3D scene topics (the live view on, or ``[output.scene]``)."""
+        return self.live.enabled or self.scene.enabled

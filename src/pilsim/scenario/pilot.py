@@ -11,7 +11,7 @@ import ipaddress
 from enum import Enum
 from typing import Annotated, Literal, Union
 
-from pydantic import Discriminator, Field, Tag, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from pilsim.scenario.base import ConfigModel
 
@@ -297,21 +297,3 @@ class LivePilotConfig(_JoystickConfig):
             except ValueError:
                 raise ValueError(f"[{i}] = {text!r} is not an IP address or network") from None
         return value
-
-
-def _pilot_kind(value: object) -> str:
-    # ``kind`` may be omitted: a pilot table without it is scripted.
-    if isinstance(value, dict):
-        return value.get("kind", "scripted")
-    return getattr(value, "kind", "scripted")
-
-
-PilotConfig = Annotated[
-    Union[
-        Annotated[ScriptedPilotConfig, Tag("scripted")],
-        Annotated[SyntheticPilotConfig, Tag("synthetic")],
-        Annotated[ReplayPilotConfig, Tag("replay")],
-        Annotated[LivePilotConfig, Tag("live")],
-    ],
-    Discriminator(_pilot_kind),
-]
