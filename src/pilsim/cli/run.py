@@ -9,7 +9,10 @@ import click
 from pilsim.cli.common import EXIT_FAILED, EXIT_INTERRUPTED, bad_input, claimed_out_dir, default_out_dir
 from pilsim.errors import ConfigError
 
-__all__ = ["compile_command", "compile_kernels", "run", "validate"]
+__all__ = ["DEFAULT_LIVE", "compile_command", "compile_kernels", "run", "validate"]
+
+DEFAULT_LIVE = "127.0.0.1:8765"
+"""Where ``pil run --live`` serves without an address: loopback, Foxglove's default port."""
 
 
 def compile_kernels() -> None:
@@ -51,6 +54,24 @@ def validate(scenario_file: Path, realtime: bool, duration_s: float | None) -> N
     )
 
 
+def _with_live(scenario, scenario_file: Path, text: str):
+    """The scenario with ``--live HOST:PORT`` applied (``[::1]:8765`` for IPv6, ``:PORT`` for loopback)."""
+    host, sep, port_text = text.rpartition(":")
+    if not sep or not port_text.isdigit():
+        raise ConfigError(f"{scenario_file}: --live {text}: expected HOST:PORT, e.g. {DEFAULT_LIVE} "
+                          "(give the scenario file before --live)")
+    host = host.strip("[]") or DEFAULT_LIVE.rpartition(":")[0]
+    try:
+        return scenario.with_live_view(host, int(port_text))
+    except ConfigError as exc:
+        raise ConfigError(f"{scenario_file}: --live {text}: {exc}") from None
+
+
+def _announce(line: str) -> None:
+    """What a run with a person in the loop needs to know before it starts (the live view's address)."""
+    click.echo(f"pil: {line}", err=True)
+
+
 def _scenario(scenario_file: Path, duration_s: float | None):
     """The scenario of the file, with ``--duration`` applied and checked as the key would be."""
     from pilsim.scenario import load_scenario
@@ -71,20 +92,25 @@ def _scenario(scenario_file: Path, duration_s: float | None):
 @click.option("--realtime", is_flag=True, help="Pace frames to the wall clock and count overruns.")
 @click.option("--duration", "duration_s", type=float, default=None,
               help="Override simulation.duration_s, s (checked as that key is).")
-def run(scenario_file: Path, out_dir: Path | None, realtime: bool, duration_s: float | None) -> None:
+@click.option("--live", "live", is_flag=False, flag_value=DEFAULT_LIVE, default=None, metavar="[HOST:PORT]",
+              help=f"Serve the run to Foxglove over WebSocket (default {DEFAULT_LIVE}); turns [output.live] on.")
+def run(scenario_file: Path, out_dir: Path | None, realtime: bool, duration_s: float | None,
+        live: str | None) -> None:
     """Run SCENARIO_FILE and write run.mcap and metrics.json."""
     from pilsim.runner import RunStatus
     from pilsim.runner.folder import LOG_FILE, METRICS_FILE, run_to_folder
 
     try:
         scenario = _scenario(scenario_file, duration_s)
+        if live is not None:
+            scenario = _with_live(scenario, scenario_file, live)
     except ConfigError as exc:
         raise bad_input(str(exc)) from None
     out = out_dir or default_out_dir(scenario.name)
     with claimed_out_dir(out, results=(LOG_FILE, METRICS_FILE)):
         try:
             compile_kernels()
-            done = run_to_folder(scenario, scenario_file, out, realtime=realtime)
+            done = run_to_folder(scenario, scenario_file, out, realtime=realtime, announce=_announce)
         except ConfigError as exc:
             raise bad_input(str(exc)) from None
         except OSError as exc:

@@ -156,7 +156,7 @@ class JoystickPilot:
     def _find(self, device: int | str) -> int:
         sdl = self._sdl
         names = [_name(sdl, i) for i in range(sdl.SDL_NumJoysticks())]
-        found = ", ".join(repr(n) for n in names) or "none"
+        found = ", ".join(repr(n) for n in names) or "none; plug one in, pil joystick lists what SDL sees"
         if isinstance(device, int):
             if device < len(names):
                 return device

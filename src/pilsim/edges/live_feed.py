@@ -2,7 +2,7 @@
 
 Each range of finished frames goes out as it is made: per record the same CDR payloads the log
 writes (:func:`pilsim.record.cdr.encode_messages`), at the same log times, and the scene of the
-platform rows (:func:`pilsim.edges.scene_rows.scene_payloads`). A topic nobody subscribed to is
+platform rows and the cue errors of the perception rows (:class:`pilsim.edges.view_topics.ViewTopics`). A topic nobody subscribed to is
 skipped before anything is encoded, and the server never waits on a viewer
 (:class:`~pilsim.edges.live.LiveServer`), so a slow or absent viewer costs a frame nothing but
 the hand-over.
@@ -15,8 +15,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from pilsim.edges.live import ChannelSpec, LiveServer
-from pilsim.edges.scene import SCENE_TOPIC, TRANSFORMS_TOPIC, SceneGeometry, scene_channels
-from pilsim.edges.scene_rows import scene_payloads
+from pilsim.edges.view_topics import ViewTopics
+from pilsim.perception import PerceivedCues
 from pilsim.platform import PlatformState
 from pilsim.record.cdr import encode_messages, ros2msg_schema, schema_name
 from pilsim.scenario.outputs import LiveViewConfig
@@ -24,10 +24,10 @@ from pilsim.scenario.outputs import LiveViewConfig
 __all__ = ["LiveFeed", "live_channels"]
 
 
-def live_channels(records: Sequence[type]) -> dict[str, ChannelSpec]:
-    """The live view's channels: one CDR channel per logged record, then the scene's JSON channels."""
+def live_channels(records: Sequence[type], view: ViewTopics) -> dict[str, ChannelSpec]:
+    """The live view's channels: one CDR channel per logged record, then the viewer's JSON channels."""
     channels = {r.TOPIC: ChannelSpec.cdr(schema_name(r), ros2msg_schema(r)) for r in records}
-    channels.update({topic: ChannelSpec.json(*value) for topic, value in scene_channels().items()})
+    channels.update({topic: ChannelSpec.json(*value) for topic, value in view.channels().items()})
     return channels
 
 
@@ -39,7 +39,8 @@ class LiveFeed:
     config : LiveViewConfig
     records : sequence of type
         The run's logged record types (each becomes a topic).
-    geometry : SceneGeometry
+    view : ViewTopics
+        The 3D scene and cue-error topics.
     start_time_ns : int
         Log time of simulation time 0 (the log's).
 
@@ -49,11 +50,11 @@ class LiveFeed:
         If the server cannot start (``output.live.port`` in use, foxglove-sdk missing).
     """
 
-    def __init__(self, config: LiveViewConfig, records: Sequence[type], geometry: SceneGeometry, *,
+    def __init__(self, config: LiveViewConfig, records: Sequence[type], view: ViewTopics, *,
                  start_time_ns: int) -> None:
-        self.server = LiveServer(live_channels(records), host=config.host, port=config.port)
+        self.server = LiveServer(live_channels(records, view), host=config.host, port=config.port)
         self.config = config
-        self._geometry = geometry
+        self._view = view
         self._start_ns = int(start_time_ns)
         self.frames_seen = 0
 
@@ -66,22 +67,26 @@ class LiveFeed:
         """Publish one range of frames: per record its simulation times (ns) and rows."""
         server = self.server
         publish = server.publish
+        rows_of = {}
         for record, times_ns, rows in blocks:
-            if record is PlatformState:
-                self.frames_seen += len(rows)
-                self._scene(times_ns, rows)
+            rows_of[record] = (times_ns, rows)
             if not len(rows) or not server.has_subscribers(record.TOPIC):
                 continue
             topic = record.TOPIC
             for t, payload in zip((times_ns + self._start_ns).tolist(), encode_messages(record, rows), strict=True):
                 publish(topic, t, payload)
+        if PlatformState in rows_of and PerceivedCues in rows_of:
+            times_ns, platform = rows_of[PlatformState]
+            self.frames_seen += len(platform)
+            self._view_topics(times_ns, platform, rows_of[PerceivedCues][1])
 
-    def _scene(self, times_ns: np.ndarray, rows: np.ndarray) -> None:
+    def _view_topics(self, times_ns: np.ndarray, platform: np.ndarray, perception: np.ndarray) -> None:
         server = self.server
-        if not len(rows) or not (server.has_subscribers(TRANSFORMS_TOPIC) or server.has_subscribers(SCENE_TOPIC)):
+        wanted = [topic for topic in self._view.channels() if server.has_subscribers(topic)]
+        if not len(platform) or not wanted:
             return
         log_times = times_ns + self._start_ns
-        for topic, payloads in scene_payloads(self._geometry, rows, log_times).items():
+        for topic, payloads in self._view.payloads(platform, perception, log_times, wanted).items():
             for t, payload in zip(log_times.tolist(), payloads, strict=True):
                 server.publish(topic, t, payload)
 

@@ -2,13 +2,15 @@
 
 The aircraft is found and loaded into JSBSim (its flaps checked, its geometry read for the wake
 follower), the run's memory is checked, and every block is built with the code a run uses
-(:func:`pilsim.runner.blocks.build_blocks`): the pilot with its files and its address, the wake,
-the gusts, cueing, platform and perception. What is left to the run is what needs the aircraft
+(:func:`pilsim.runner.blocks.build_blocks`): the pilot with its files and its address (a
+joystick must be plugged in), the wake, the gusts, cueing, platform and perception; then the
+edges (:func:`pilsim.runner.edges.build_edges`: their sockets, the live view's port). What is left to the run is what needs the aircraft
 in flight: the initial conditions and the trim, and the run itself.
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +20,8 @@ from pilsim.fields import frame_from_row, layout
 from pilsim.flight.catalog import AircraftSource, find_aircraft
 from pilsim.flight.jsbsim_flight import inspected_aircraft
 from pilsim.runner.blocks import build_blocks
-from pilsim.runner.pipeline import check_run_memory, resolve_scenario
+from pilsim.runner.edges import build_edges
+from pilsim.runner.pipeline import check_run_memory, logged_records, resolve_scenario
 from pilsim.scenario.model import Scenario
 from pilsim.signals import AircraftMotion
 
@@ -35,6 +38,11 @@ def _level_flight(scenario: Scenario) -> AircraftMotion:
     return frame_from_row(AircraftMotion, row)
 
 
+def _origin_rad(scenario: Scenario) -> tuple[float, float]:
+    """The initial point as given (a run takes JSBSim's after the trim; the visual only needs one)."""
+    return math.radians(scenario.initial.latitude_deg), math.radians(scenario.initial.longitude_deg)
+
+
 def check_scenario(scenario: Scenario, scenario_path: Path, *, realtime: bool = False) -> AircraftSource:
     """Build what a run of ``scenario`` builds, short of flying it; return the aircraft found.
 
@@ -48,7 +56,12 @@ def check_scenario(scenario: Scenario, scenario_path: Path, *, realtime: bool = 
         check_run_memory(scenario)
         with inspected_aircraft(source, scenario.initial, dt_s=scenario.simulation.dt_s) as read:
             resolved = resolve_scenario(scenario, read)
+        realtime = realtime or scenario.pilot.kind == "joystick"
         build_blocks(resolved, scenario_path, _level_flight(scenario), realtime=realtime).close()
+        # Its sockets and server, to find a port in use or a host that does not resolve now.
+        edges = build_edges(resolved, logged_records(resolved), _origin_rad(scenario))
+        if edges is not None:
+            edges.close()
     except SetupError as exc:
         raise ConfigError(f"{scenario_path}: {exc.key}: {exc.problem}") from None
     return source

@@ -20,7 +20,7 @@ from pilsim.runner.columns import Columns
 from pilsim.scenario.model import Scenario
 from pilsim.signals import AircraftMotion, PilotControls
 
-__all__ = ["RunEdges", "build_edges", "needs_motion_rows", "scene_geometry"]
+__all__ = ["RunEdges", "build_edges", "needs_motion_rows", "view_topics"]
 
 
 def needs_motion_rows(scenario: Scenario) -> bool:
@@ -28,12 +28,16 @@ def needs_motion_rows(scenario: Scenario) -> bool:
     return scenario.output.platform.enabled or scenario.output.live.enabled
 
 
-def scene_geometry(scenario: Scenario):
-    """The 3D scene's geometry of the scenario's platform: its joints, the eyepoint of ``[platform.sensors]``."""
+def view_topics(scenario: Scenario):
+    """The viewer's topics of the scenario (:class:`~pilsim.edges.view_topics.ViewTopics`): the 3D
+    scene of its platform (joints, the eyepoint of ``[platform.sensors]``) and its perception thresholds."""
     from pilsim.edges.scene import SceneGeometry
+    from pilsim.edges.view_topics import ViewTopics
 
-    return SceneGeometry.from_hexapod(scenario.platform.hexapod_geometry(),
-                                      head_offset_m=scenario.platform.sensors.pilot_head_m)
+    geometry = SceneGeometry.from_hexapod(scenario.platform.hexapod_geometry(),
+                                          head_offset_m=scenario.platform.sensors.pilot_head_m)
+    perception = scenario.perception
+    return ViewTopics(geometry, (*perception.f_threshold_mps2, *perception.omega_threshold_radps))
 
 
 class RunEdges:
@@ -122,7 +126,7 @@ def build_edges(scenario: Scenario, records: Sequence[type], origin: tuple[float
         if live_on:
             from pilsim.edges.live_feed import LiveFeed
 
-            edges.live = LiveFeed(scenario.output.live, records, scene_geometry(scenario),
+            edges.live = LiveFeed(scenario.output.live, records, view_topics(scenario),
                                   start_time_ns=scenario.record.start_time_ns)
     except BaseException:
         edges.close()

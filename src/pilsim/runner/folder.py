@@ -71,6 +71,7 @@ def run_to_folder(
     realtime: bool = False,
     extra: Callable[[], dict[str, Any]] | None = None,
     second_core: bool = True,
+    announce: Callable[[str], None] | None = None,
 ) -> FolderRun:
     """Set up, run and judge a scenario into ``folder``; return what was written.
 
@@ -78,7 +79,9 @@ def run_to_folder(
     (a batch worker's section with the run's identity and elapsed time). ``second_core`` lets the
     run put its log writer in a child process and its motion chain on a second thread; a batch
     worker, one of a pool with a worker per core, runs all in its own thread instead (the same
-    bytes either way).
+    bytes either way). ``announce`` gets, once the run is set up and before it starts, a line for
+    each thing a person at the simulator needs to know (:meth:`Pipeline.announcements`: the live
+    view's address, the joystick and its start button).
 
     Raises
     ------
@@ -89,6 +92,9 @@ def run_to_folder(
     """
     prepared = prepare_run(scenario, scenario_path, realtime=realtime)
     with prepared:
+        if announce is not None:
+            for line in prepared.announcements():
+                announce(line)
         folder.mkdir(parents=True, exist_ok=True)
         reserve_room(folder / METRICS_FILE, METRICS_ROOM_BYTES)
         stream = _open_log(folder / LOG_FILE)

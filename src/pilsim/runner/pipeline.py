@@ -94,6 +94,26 @@ class Pipeline:
         """The live input (MAVLink stream or joystick), if the pilot is one."""
         return human_input(self.pilot)
 
+    def announcements(self) -> list[str]:
+        """One line per edge and live pilot of the run, for a person at the simulator."""
+        lines = []
+        edges = self.edges
+        if edges is not None and edges.live is not None:
+            lines.append(f"live view at {edges.live.url} (Foxglove: Open connection, Foxglove WebSocket)")
+        if edges is not None and edges.visual is not None:
+            v = edges.visual.sender.config
+            lines.append(f"visual: FlightGear packets to udp {v.host}:{v.port} at {v.rate_hz:g} Hz "
+                         f"(fgfs --fdm=null --native-fdm=socket,in,{v.rate_hz:g},,{v.port},udp)")
+        if edges is not None and edges.rig is not None:
+            r = edges.rig.sender.config
+            lines.append(f"motion platform: datagrams to udp {r.host}:{r.port} every frame")
+        human = self.human
+        if human is not None and self.scenario.pilot.kind == "joystick":
+            lines.append(f"joystick: {self.pilot.name!r}")
+            if human.waits_for_start:
+                lines.append(f"press button {self.scenario.pilot.buttons.start_run} of the joystick to start the run")
+        return lines
+
     @property
     def native_threads(self) -> bool:
         """Threads outside Python's knowledge may run: the live view's server, SDL's joystick code."""

@@ -71,10 +71,10 @@ def execute(pipe: Pipeline, stream: IO[bytes], *, native: bool = True, forked: b
 
     derived = None
     if pipe.logs_scene:
-        from pilsim.runner.edges import scene_geometry
+        from pilsim.runner.edges import view_topics
         from pilsim.runner.scene_log import SceneTopics
 
-        derived = SceneTopics(scene_geometry(scenario), start_time_ns=record.start_time_ns)
+        derived = SceneTopics(view_topics(scenario), start_time_ns=record.start_time_ns)
     # A forked child would inherit threads Python does not see (the live view's server, SDL's),
     # perhaps holding a lock it then waits on for ever: the log stays in this process then.
     forked = forked and not pipe.native_threads

@@ -19,7 +19,7 @@ from pilsim.scenario.flight import (
 )
 from pilsim.scenario.messages import format_validation_error
 from pilsim.scenario.perception import PerceptionConfig
-from pilsim.scenario.outputs import OutputConfig
+from pilsim.scenario.outputs import LiveViewConfig, OutputConfig
 from pilsim.scenario.pilot import ScriptedPilotConfig
 from pilsim.scenario.pilot_kinds import PilotConfig
 from pilsim.scenario.platform import PlatformConfig
@@ -68,6 +68,21 @@ class Scenario(ConfigModel):
         except ValidationError as exc:
             raise ConfigError(f"simulation.{format_validation_error(exc, data, SimulationConfig)}") from None
         return self.model_copy(update={"simulation": simulation})
+
+    def with_live_view(self, host: str, port: int) -> "Scenario":
+        """The same scenario with the live view on at ``host:port`` (``pil run --live``), validated.
+
+        Raises
+        ------
+        ConfigError
+            ``output.live.KEY: problem`` for a host or port the ``[output.live]`` table refuses.
+        """
+        data = self.output.live.model_dump(mode="json") | {"enabled": True, "host": host, "port": port}
+        try:
+            live = LiveViewConfig.model_validate_json(json.dumps(data))
+        except ValidationError as exc:
+            raise ConfigError(f"output.live.{format_validation_error(exc, data, LiveViewConfig)}") from None
+        return self.model_copy(update={"output": self.output.model_copy(update={"live": live})})
 
     def resolved(self) -> dict:
         """Return the fully resolved configuration as JSON-compatible data.
