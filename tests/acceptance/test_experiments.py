@@ -15,7 +15,9 @@ from pilsim.record import read_log
 from pilsim.signals import AircraftMotion, PilotControls
 from tests.conftest import EXPERIMENTS
 
-RUNNABLE = sorted(p for p in EXPERIMENTS.glob("*.toml") if not p.name.startswith(("identify", "tune", "omct", "sweep")))
+# human-wake needs a joystick: tests/integration/test_joystick_run.py flies it with a virtual one.
+RUNNABLE = sorted(p for p in EXPERIMENTS.glob("*.toml")
+                  if not p.name.startswith(("identify", "tune", "omct", "sweep", "human")))
 
 
 @pytest.mark.slow
