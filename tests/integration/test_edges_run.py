@@ -242,3 +242,21 @@ def test_live_view_serves_the_log_topics_and_the_scene_and_a_stalled_viewer_cost
     assert got.tolist() == [rows[index[t]].tolist() for t, _ in received[1]]  # the log's very rows
     logged_scene = dict(log.messages["/live/scene"])
     assert all(json.loads(p) == logged_scene[t] for t, p in received[2])  # the log's very scene
+
+
+@pytest.mark.parametrize("command", ["run", "validate"])
+def test_live_view_port_in_use_is_one_line_and_writes_nothing(tmp_path, command):
+    pytest.importorskip("foxglove")
+    path = tmp_path / "busy.toml"
+    path.write_text(BASE.format(duration=1.0) + "[output.live]\nenabled = true\nport = {port}\n")
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        path.write_text(path.read_text().replace("{port}", str(port)))
+        out = tmp_path / "out"
+        result = CliRunner().invoke(main, [command, str(path), *(["--out", str(out)] if command == "run" else [])])
+    assert result.exit_code == 2, result.output
+    line = result.stderr.splitlines()[-1]
+    assert line.startswith(f"pil: error: {path}: output.live.port: cannot serve on 127.0.0.1:{port}: ")
+    assert result.stdout == "" and not out.exists()

@@ -14,9 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from pilsim.edges.joystick import JoystickPilot
-from pilsim.edges.joystick_record import JoystickInput
-from pilsim.pilot.live import LiveInput, LiveMavlinkPilot
+from pilsim.pilot.live import LiveInput
+from pilsim.scenario.pilot_kinds import HUMAN_PILOT_KINDS
 from pilsim.signals import Controls
 
 __all__ = ["HumanInput", "human_input"]
@@ -28,6 +27,8 @@ class HumanInput:
     Parameters
     ----------
     pilot : LiveMavlinkPilot or JoystickPilot
+    kind : str
+        Its ``[pilot].kind``: ``"live"`` or ``"joystick"``.
 
     Attributes
     ----------
@@ -37,23 +38,30 @@ class HumanInput:
         The pilot pressed the stop-run button.
     """
 
-    def __init__(self, pilot: LiveMavlinkPilot | JoystickPilot) -> None:
+    def __init__(self, pilot: Any, kind: str) -> None:
         self.pilot = pilot
-        self.record = JoystickInput if isinstance(pilot, JoystickPilot) else LiveInput
+        self.joystick = kind == "joystick"
+        if self.joystick:
+            # Only a joystick run loads the joystick's modules.
+            from pilsim.edges.joystick_record import JoystickInput
+
+            self.record: type = JoystickInput
+        else:
+            self.record = LiveInput
         self.stop_requested = False
 
     @property
     def waits_for_start(self) -> bool:
         """A start-run button is bound: the run begins when it is pressed."""
-        return isinstance(self.pilot, JoystickPilot) and self.pilot.config.buttons.start_run is not None
+        return self.joystick and self.pilot.config.buttons.start_run is not None
 
     def take(self, time_s: float, state_row: np.ndarray) -> Controls:
         """This frame's controls; the link state goes into ``state_row``."""
         pilot = self.pilot
-        if isinstance(pilot, JoystickPilot):
+        if self.joystick:
             reading = pilot.poll()
             self.stop_requested = self.stop_requested or reading.stop_requested
-            state_row[:] = JoystickInput.row_of(pilot, reading)
+            state_row[:] = self.record.row_of(pilot, reading)
             return reading.controls
         controls = pilot.step(time_s)
         state_row[:] = LiveInput.row_of(pilot)
@@ -76,13 +84,13 @@ class HumanInput:
     def metrics(self) -> dict[str, Any]:
         """The link's figures for ``metrics.json``'s pilot section."""
         pilot = self.pilot
-        if isinstance(pilot, JoystickPilot):
+        if self.joystick:
             return {"device": pilot.name, "connected": pilot.connected, "fallbacks": pilot.fallbacks,
                     "reopened": pilot.reopened, "stopped_by_pilot": self.stop_requested}
         return {"packets": pilot.packets, "malformed": pilot.malformed, "dropped": pilot.dropped,
                 "throttled": pilot.throttled, "fallbacks": pilot.fallbacks}
 
 
-def human_input(pilot: object) -> HumanInput | None:
-    """The :class:`HumanInput` of a live pilot, None for the other pilots."""
-    return HumanInput(pilot) if isinstance(pilot, LiveMavlinkPilot | JoystickPilot) else None
+def human_input(pilot: object, kind: str) -> HumanInput | None:
+    """The :class:`HumanInput` of a live pilot (``kind`` its ``[pilot].kind``), None for the other pilots."""
+    return HumanInput(pilot, kind) if kind in HUMAN_PILOT_KINDS else None

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +26,6 @@ from pilsim.flight.jsbsim_flight import JSBSimFlight
 from pilsim.perception import CuePerception, PerceivedCues
 from pilsim.fields import layout
 from pilsim.pilot import SyntheticPilot
-from pilsim.edges.joystick_record import JoystickInput
 from pilsim.pilot.live import LiveInput
 from pilsim.platform import HexapodPlatform, PlatformState
 from pilsim.runner.blocks import block_seed, build_blocks, built
@@ -33,6 +33,7 @@ from pilsim.runner.edges import RunEdges, build_edges, needs_motion_rows
 from pilsim.runner.human import HumanInput, human_input
 from pilsim.runner.kernels import LOOP
 from pilsim.scenario.model import Scenario
+from pilsim.scenario.pilot_kinds import HUMAN_PILOT_KINDS
 from pilsim.scenario.pilot import SyntheticPilotConfig
 from pilsim.signals import AircraftMotion, PilotControls
 from pilsim.units import FT_TO_M, KT_TO_MPS
@@ -89,10 +90,10 @@ class Pipeline:
         sim = self.scenario.simulation
         return int(round(sim.duration_s * sim.rate_hz))
 
-    @property
+    @cached_property
     def human(self) -> HumanInput | None:
         """The live input (MAVLink stream or joystick), if the pilot is one."""
-        return human_input(self.pilot)
+        return human_input(self.pilot, self.scenario.pilot.kind)
 
     def announcements(self) -> list[str]:
         """One line per edge and live pilot of the run, for a person at the simulator."""
@@ -195,7 +196,7 @@ def build_pipeline(scenario: Scenario, scenario_path: Path, *, realtime: bool = 
         pilot = blocks.pilot
         synthetic = pilot if isinstance(pilot, SyntheticPilot) else SyntheticPilot(
             SyntheticPilotConfig(kind="synthetic"), dt_s, 0, flight.motion())
-        mode = 1.0 if isinstance(pilot, SyntheticPilot) else 2.0 if human_input(pilot) is not None else 0.0
+        mode = 1.0 if isinstance(pilot, SyntheticPilot) else 2.0 if scenario.pilot.kind in HUMAN_PILOT_KINDS else 0.0
         n = int(round(sim.duration_s * sim.rate_hz))
         table = _pilot_table(pilot, n, dt_s) if mode == 0.0 else np.zeros((1, 4))
         # The rig output and the live view take the motion chain's rows frame by frame: the chain
@@ -226,6 +227,8 @@ def logged_records(scenario: Scenario) -> tuple[type, ...]:
     if scenario.pilot.kind == "live":
         records.append(LiveInput)
     elif scenario.pilot.kind == "joystick":
+        from pilsim.edges.joystick_record import JoystickInput
+
         records.append(JoystickInput)
     if scenario.disturbance.wake.enabled:
         records.append(WakeDiagnostics)
