@@ -8,12 +8,14 @@ import os
 import threading
 import time
 
+import jsonschema
 import numpy as np
 import pytest
 from click.testing import CliRunner
 
 from pilsim.cli import main
 from pilsim.errors import SetupError
+from pilsim.metrics import metrics_schema
 from pilsim.record import read_log
 from pilsim.runner.folder import run_to_folder
 from pilsim.scenario import load_scenario
@@ -205,6 +207,7 @@ def test_human_wake_flies_with_the_virtual_stick(tmp_path, stick):
     assert "pil: live view at ws://127.0.0.1:" in result.stderr
     assert "fgfs --fdm=null --native-fdm=socket,in,60,,5550,udp" in result.stderr
     metrics = json.loads((out / "metrics.json").read_text())
+    jsonschema.validate(metrics, metrics_schema())
     assert metrics["frames"] == 120 and metrics["realtime"]["frames"] == 120
     assert metrics["edges"]["visual"]["sent"] + metrics["edges"]["visual"]["failed"] == 61
     assert metrics["edges"]["output.live"]["frames"] == 120

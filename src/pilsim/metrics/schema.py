@@ -77,7 +77,16 @@ def metrics_schema() -> dict[str, Any]:
             "realtime_factor": _num("sim_time_s / wall_time_s", nullable=True),
             "realtime": {"type": ["object", "null"], "description": "Pacing figures of --realtime runs",
                          "properties": {k: _NUMBER for k in ("frames", "overruns", "lateness_p50_ms", "lateness_p99_ms", "lateness_max_ms")}},
-            "pilot": {"type": "object", "description": "Pilot kind (and live-link counters)"},
+            "pilot": {"type": "object", "description": "Pilot kind (and live-link or joystick counters: fallbacks, ...)"},
+            "edges": {"type": "object", "description": "What each enabled edge sent, by table",
+                      "properties": {
+                          "visual": {"type": "object", "description": "FlightGear packets: frames, sent, failed, rejected",
+                                     "required": ["frames", "sent", "failed", "rejected"]},
+                          "output.platform": {"type": "object", "description": "Rig datagrams: sent, failed, rejected, "
+                                              "safety_frames", "required": ["sent", "failed", "rejected", "safety_frames"]},
+                          "output.live": {"type": "object", "description": "Live view: url, frames, published, failed",
+                                          "required": ["url", "frames", "published", "failed"]},
+                      }, "additionalProperties": False},
             "disturbance": {"type": "object", "description": "Peak disturbance moments, N m"},
             "flight": {"type": "object", "description": "Flight block (no figures of its own yet)"},
             "task": {"anyOf": [task, {"type": "null"}]},
