@@ -13,6 +13,11 @@ runs over it (if it is not in the loop: :func:`pilsim.runner.kernels.motion_rows
 logged and kept in memory (:class:`~pilsim.runner.columns.Columns`). Log times: what was decided
 for a frame at its start, the states after its step at its end.
 
+A live pilot (MAVLink stream or USB joystick, :mod:`pilsim.runner.human`) is read before each
+frame; a joystick's start button holds the first frame, its stop button ends the run. Right
+after each compiled call, the frames it made go to the run's enabled edges (visual, rig output,
+live view: :mod:`pilsim.runner.edges`), which send without waiting.
+
 The log is finished on every exit path: normal end, divergence, an exception, Ctrl-C and SIGTERM
 (:class:`~pilsim.errors.Terminated`). A log that cannot be written (a full disk) ends the run as
 failed with reason ``log_write_failed``; the file then ends after its last chunk written whole.
