@@ -162,3 +162,41 @@ def test_cue_errors_are_simulator_less_aircraft_beside_the_thresholds():
     assert first["threshold"] == dict(zip(("x", "y", "z", "roll", "pitch", "yaw"), thresholds, strict=True))
     assert all(v == 0.0 for v in second["error"].values())
     jsonschema.validate(first, cues_schema())
+
+
+def test_the_foxglove_layout_plots_fields_the_run_has():
+    import json
+    import re
+
+    from pilsim.edges.cue_rows import CUES_TOPIC, cues_schema
+    from pilsim.edges.scene import SCENE_TOPIC, TRANSFORMS_TOPIC
+    from pilsim.fields import field_specs
+    from tests.conftest import EXPERIMENTS
+
+    layout_file = json.loads((EXPERIMENTS / "foxglove-layout.json").read_text())
+    panels = layout_file["configById"]
+    sizes = {spec.name: spec.size for spec in field_specs(PlatformState)}
+    cue_keys = {(part, axis) for part in ("error", "threshold") for axis in cues_schema()["properties"]["error"]["properties"]}
+    plotted = 0
+    for key, config in panels.items():
+        if key.startswith("3D!"):
+            assert {SCENE_TOPIC, TRANSFORMS_TOPIC} <= set(config["topics"]) and config["followTf"] == "world"
+            continue
+        for path in config["paths"]:
+            plotted += 1
+            if path["value"].startswith(CUES_TOPIC + "."):
+                part, axis = path["value"][len(CUES_TOPIC) + 1:].removesuffix(".@abs").split(".")
+                assert (part, axis) in cue_keys, path
+                continue
+            match = re.fullmatch(r"/platform/state\.(\w+)\[(\d)\]", path["value"])
+            assert match and int(match[2]) < sizes[match[1]], path
+    assert plotted == 6 * 2 + 6 + 6
+    # Every panel in the mosaic is configured, and every configured panel is shown.
+    shown, stack = set(), [layout_file["layout"]]
+    while stack:
+        node = stack.pop()
+        if isinstance(node, str):
+            shown.add(node)
+        else:
+            stack += [node["first"], node["second"]]
+    assert shown == set(panels)
