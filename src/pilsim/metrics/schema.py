@@ -80,7 +80,16 @@ def metrics_schema() -> dict[str, Any]:
                                                                  "lateness_max_ms")},
                                         "scheduling": {"type": "string",
                                                        "description": "The frame loop's scheduling (SCHED_FIFO or normal)"}}},
-            "pilot": {"type": "object", "description": "Pilot kind (and live-link counters)"},
+            "pilot": {"type": "object", "description": "Pilot kind (and live-link or joystick counters: fallbacks, ...)"},
+            "edges": {"type": "object", "description": "What each enabled edge sent, by table",
+                      "properties": {
+                          "visual": {"type": "object", "description": "FlightGear packets: frames, sent, failed, rejected",
+                                     "required": ["frames", "sent", "failed", "rejected"]},
+                          "output.platform": {"type": "object", "description": "Rig datagrams: sent, failed, rejected, "
+                                              "safety_frames", "required": ["sent", "failed", "rejected", "safety_frames"]},
+                          "output.live": {"type": "object", "description": "Live view: url, frames, published, failed",
+                                          "required": ["url", "frames", "published", "failed"]},
+                      }, "additionalProperties": False},
             "disturbance": {"type": "object", "description": "Peak disturbance moments, N m"},
             "flight": {"type": "object", "description": "Flight block (no figures of its own yet)"},
             "task": {"anyOf": [task, {"type": "null"}]},
