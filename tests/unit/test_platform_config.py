@@ -9,6 +9,7 @@ import pytest
 from pydantic import ValidationError
 
 from pilsim.platform import inverse_kinematics, single_axis_stroke_usage
+from pilsim.platform.geometry import HexapodGeometry
 from pilsim.scenario.platform import JointGeometryConfig, ParametricGeometryConfig, PlatformConfig
 
 
@@ -31,7 +32,7 @@ def test_defaults_are_table_1() -> None:
 
 def test_every_single_axis_table_1_excursion_is_reachable() -> None:
     cfg = PlatformConfig()
-    geo = cfg.hexapod_geometry()
+    geo = HexapodGeometry.from_config(cfg)
     usage = single_axis_stroke_usage(geo, np.array(cfg.limits.excursion), n_points=201)
     assert np.all(usage < 0.97), usage  # inside the stroke with a margin
     # The end points themselves, checked directly with the inverse kinematics.
@@ -45,7 +46,7 @@ def test_every_single_axis_table_1_excursion_is_reachable() -> None:
 
 def test_joint_json_is_resolved_and_round_trips_as_explicit_joints() -> None:
     cfg = PlatformConfig()
-    record = json.loads(json.dumps(cfg.joint_coordinates_json()))
+    record = json.loads(json.dumps(HexapodGeometry.from_config(cfg).joint_record()))
     base, upper = cfg.joint_coordinates_m()
     assert np.array(record["base_joints_inertial_m"]).shape == (6, 3)
     assert np.allclose(record["upper_joints_moving_m"], upper, atol=0)
@@ -61,8 +62,8 @@ def test_joint_json_is_resolved_and_round_trips_as_explicit_joints() -> None:
     )
     assert isinstance(explicit.geometry, JointGeometryConfig)
     pose = np.array([0.1, -0.2, 0.05, 0.1, 0.05, -0.2])
-    a = inverse_kinematics(pose, cfg.hexapod_geometry()).leg_length_m
-    b = inverse_kinematics(pose, explicit.hexapod_geometry()).leg_length_m
+    a = inverse_kinematics(pose, HexapodGeometry.from_config(cfg)).leg_length_m
+    b = inverse_kinematics(pose, HexapodGeometry.from_config(explicit)).leg_length_m
     assert np.max(np.abs(a - b)) < 1e-12
     # A full dump of either form parses back to an equal config.
     for c in (cfg, explicit):
@@ -137,7 +138,7 @@ def test_actuator_limits_cover_every_single_axis_table_1_rate() -> None:
     from pilsim.platform.sizing import single_axis_paths
 
     cfg = PlatformConfig()
-    geo = cfg.hexapod_geometry()
+    geo = HexapodGeometry.from_config(cfg)
     poses = single_axis_paths(np.array(cfg.limits.excursion), n_points=41)
     worst_rate = worst_acc = 0.0
     for axis in range(6):
@@ -151,3 +152,31 @@ def test_actuator_limits_cover_every_single_axis_table_1_rate() -> None:
             worst_acc = max(worst_acc, float(np.max(np.abs(kin.leg_acceleration_mps2))))
     assert worst_rate < 0.85 * cfg.limits.actuator_velocity_mps  # 0.57 of 0.7 m/s
     assert worst_acc < 0.80 * cfg.limits.actuator_acceleration_mps2  # 9.3 of 12 m/s²
+
+
+def test_a_singular_layout_passes_the_config_and_is_refused_by_the_platform(tmp_path) -> None:
+    # Six vertical legs: every joint distinct, the neutral pose inside the stroke, base below and
+    # the upper centroid at the origin, so the [platform] table is valid; but the legs cannot hold
+    # surge, sway or yaw (a rank-deficient Jacobian): the platform model refuses it when built,
+    # and pil validate says so in one line naming the table.
+    from click.testing import CliRunner
+
+    from pilsim.cli import main
+    from pilsim.errors import SetupError
+
+    angles = np.radians([0.0, 50.0, 120.0, 170.0, 240.0, 290.0])
+    upper = np.column_stack((np.cos(angles), np.sin(angles), np.zeros(6)))
+    upper -= upper.mean(axis=0)
+    base = upper + [0.0, 0.0, 2.8]
+    cfg = _parse(_explicit(base, upper))  # the configuration accepts it
+    with pytest.raises(SetupError) as err:
+        HexapodGeometry.from_config(cfg)
+    assert err.value.key == "platform.geometry" and "singular" in err.value.problem
+    scenario = tmp_path / "singular.toml"
+    joints = lambda a: "[" + ", ".join(f"[{x!r}, {y!r}, {z!r}]" for x, y, z in a.tolist()) + "]"  # noqa: E731
+    scenario.write_text(f'[aircraft]\nname = "737"\n[platform.geometry]\nbase_joints_m = {joints(base)}\n'
+                        f"upper_joints_m = {joints(upper)}\n", encoding="utf-8")
+    result = CliRunner().invoke(main, ["validate", str(scenario)])
+    assert result.exit_code == 2
+    assert result.output.strip().splitlines()[-1].endswith(
+        f"{scenario}: platform.geometry: the legs are singular in the neutral pose (Jacobian rank-deficient)")

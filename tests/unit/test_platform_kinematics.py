@@ -19,7 +19,7 @@ from pilsim.platform.frame_kinematics import leg_lengths_into, leg_terms_into
 from pilsim.platform.kinematics import rotation_matrix
 from pilsim.scenario.platform import PlatformConfig
 
-GEOMETRY = PlatformConfig().hexapod_geometry()
+GEOMETRY = HexapodGeometry.from_config(PlatformConfig())
 EXCURSION = np.array([1.4, 1.2, 0.9, math.radians(28), math.radians(34), math.radians(37)])
 
 

@@ -23,6 +23,7 @@ from pilsim.metrics import run_metrics
 from pilsim.metrics.judge import scenario_of
 from pilsim.perception import PerceivedCues
 from pilsim.platform import PlatformState
+from pilsim.platform.geometry import HexapodGeometry
 from pilsim.record import LogError, read_log
 from pilsim.record.frames_writer import FramesWriter
 from pilsim.report.data import report_data
@@ -66,7 +67,7 @@ def _frames(scenario: Scenario, k: int) -> dict[type, np.ndarray]:
     cues = _row(PerceivedCues, f_aircraft_mps2=[-1.0 + fx, 0.0, -4.9], omega_aircraft_radps=[p_air, 0.0, 0.0],
                 f_simulator_mps2=[-0.5 - fx, 0.0, -4.9], omega_simulator_radps=[p_sim, 0.0, 0.0])
     pose = np.array([0.2 * math.sin(w * t), 0.1 * math.sin(w * t), 0.05, 0.05 * math.sin(w * t), 0.02, 0.0])
-    geometry = scenario.platform.hexapod_geometry()
+    geometry = HexapodGeometry.from_config(scenario.platform)
     legs = geometry.neutral_leg_length_m + 0.3 * np.sin(w * t + np.arange(6))
     excursion = np.asarray(scenario.platform.limits.excursion)
     interventions = np.zeros(9)
@@ -95,7 +96,7 @@ def _write_log(path: Path, *, skip: tuple[str, ...] = (), config: RecordConfig |
             "config": json.dumps(scenario.resolved(), sort_keys=True),
             "versions": json.dumps({"pilsim": "0.0.test", "numpy": np.__version__}),
             "seed": "3",
-            "platform_joints": json.dumps(scenario.platform.joint_coordinates_json()),
+            "platform_joints": json.dumps(HexapodGeometry.from_config(scenario.platform).joint_record()),
         })
         # In blocks of 30 frames, flushed after each, as the runner writes them.
         for first in range(0, n, 30):

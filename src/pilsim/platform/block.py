@@ -62,7 +62,7 @@ class PlatformParams:
         """Resolve a validated configuration for frame period ``dt_s``."""
         if not dt_s > 0.0:
             raise ValueError(f"dt_s must be positive, got {dt_s}")
-        geometry = config.hexapod_geometry()
+        geometry = HexapodGeometry.from_config(config)
         lim = config.limits
         limits = PlatformLimits(
             excursion=np.array(lim.excursion),

@@ -18,7 +18,8 @@ joint to the nearer joint of the neighbouring upper pair, so the legs form the u
 crossed pairs. With the base pair at the rear (180°) and an upper pair at the front (0°) the
 layout is mirror-symmetric about the x–z plane, so sway, roll and yaw are symmetric.
 
-Leg numbering: leg 0 starts at the base joint at azimuth ``60° − s_B/2``, then counter-clockwise
+(The coordinates of this layout are computed by the configuration itself,
+:mod:`pilsim.scenario.platform_joints`.) Leg numbering: leg 0 starts at the base joint at azimuth ``60° − s_B/2``, then counter-clockwise
 seen from above (toward +y first, i.e. increasing azimuth).
 """
 
@@ -28,64 +29,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-#: Two joints closer than this are treated as one point (a degenerate layout).
-MIN_JOINT_SPACING_M = 1e-3
+from pilsim.errors import SetupError
+from pilsim.scenario.platform_joints import MIN_JOINT_SPACING_M, coincident_joint_pairs, joints_from_parameters
 
-#: Pair-centre azimuth of the first base pair; the upper pairs are 60° further on.
-_BASE_PAIR_AZIMUTH_RAD = np.pi / 3.0
-
-
-def joints_from_parameters(
-    *,
-    base_radius_m: float,
-    upper_radius_m: float,
-    base_pair_separation_rad: float,
-    upper_pair_separation_rad: float,
-    neutral_height_m: float,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Return base and upper joint coordinates of the parametric layout (module docstring).
-
-    Parameters
-    ----------
-    base_radius_m, upper_radius_m : float
-        Radii of the base and upper joint circles.
-    base_pair_separation_rad, upper_pair_separation_rad : float
-        Angle between the two joints of one pair on each circle.
-    neutral_height_m : float
-        Vertical distance of the base joint plane below the upper joint plane in the neutral pose.
-
-    Returns
-    -------
-    base_joints_m : ndarray, shape (6, 3)
-        Base joints ``B_i`` in the inertial frame.
-    upper_joints_m : ndarray, shape (6, 3)
-        Upper joints ``P_i`` in the moving frame.
-    """
-    pair = np.array([0, 0, 1, 1, 2, 2])
-    side = np.array([-1.0, 1.0, -1.0, 1.0, -1.0, 1.0])
-    centre = _BASE_PAIR_AZIMUTH_RAD + pair * (2.0 * np.pi / 3.0)
-    base_az = centre + side * base_pair_separation_rad / 2.0
-    # The upper joint of leg i lies on the upper pair 60° away on the same side as B_i.
-    upper_az = centre + side * (np.pi / 3.0 - upper_pair_separation_rad / 2.0)
-    base = np.column_stack(
-        (
-            base_radius_m * np.cos(base_az),
-            base_radius_m * np.sin(base_az),
-            np.full(6, neutral_height_m),
-        )
-    )
-    upper = np.column_stack(
-        (upper_radius_m * np.cos(upper_az), upper_radius_m * np.sin(upper_az), np.zeros(6))
-    )
-    return base, upper
-
-
-def coincident_joint_pairs(joints_m: np.ndarray) -> list[tuple[int, int]]:
-    """Return index pairs of joints closer than :data:`MIN_JOINT_SPACING_M`."""
-    diff = joints_m[:, None, :] - joints_m[None, :, :]
-    dist = np.sqrt(np.sum(diff * diff, axis=-1))
-    i, j = np.nonzero(np.triu(dist < MIN_JOINT_SPACING_M, k=1))
-    return [(int(a), int(b)) for a, b in zip(i, j, strict=True)]
+__all__ = ["MIN_JOINT_SPACING_M", "HexapodGeometry", "coincident_joint_pairs", "joints_from_parameters"]
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -160,6 +107,34 @@ class HexapodGeometry:
         up = self.leg_max_length_m - self.neutral_leg_length_m
         down = self.neutral_leg_length_m - self.leg_min_length_m
         return np.where(delta >= 0.0, delta / up, -delta / down)
+
+    @classmethod
+    def from_config(cls, config) -> HexapodGeometry:
+        """The geometry of a :class:`~pilsim.scenario.platform.PlatformConfig`, checked.
+
+        Raises
+        ------
+        SetupError
+            ``platform.geometry``: the layout cannot serve as a motion system
+            (:meth:`problems`; the configuration has already refused what it can see itself).
+        """
+        base, upper = config.joint_coordinates_m()
+        stroke = config.geometry
+        geometry = cls(base, upper, stroke.leg_min_length_m, stroke.leg_max_length_m)
+        for problem in geometry.problems():
+            raise SetupError("platform.geometry", problem)
+        return geometry
+
+    def joint_record(self) -> dict:
+        """JSON-able record of the resolved joints for the log metadata (DESIGN.md contract)."""
+        return {
+            "frame": "platform inertial: origin upper-joint centroid, x fwd, y right, z down",
+            "base_joints_inertial_m": self.base_joints_m.tolist(),
+            "upper_joints_moving_m": self.upper_joints_m.tolist(),
+            "neutral_leg_length_m": self.neutral_leg_length_m.tolist(),
+            "leg_min_length_m": self.leg_min_length_m,
+            "leg_max_length_m": self.leg_max_length_m,
+        }
 
     def problems(self) -> list[str]:
         """Return what makes this geometry unusable (empty if it is fine).

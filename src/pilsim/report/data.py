@@ -28,6 +28,7 @@ from pilsim.signals import AircraftMotion, PilotControls
 from pilsim.cueing.records import CueingOutput
 from pilsim.perception import PerceivedCues
 from pilsim.platform import PlatformState
+from pilsim.platform.geometry import HexapodGeometry
 
 _REQUIRED = (PerceivedCues.TOPIC, CueingOutput.TOPIC, PlatformState.TOPIC)
 DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
@@ -263,7 +264,7 @@ def report_data(log: RunLog, scenario: Scenario) -> ReportData:
     # event's edge by a nanosecond and the spans would not add up to the metric durations.
     dt_s = scenario.simulation.dt_s
     time_s = (round(float(log.times_s(PerceivedCues.TOPIC)[0]) / dt_s) + np.arange(n)) * dt_s
-    geometry = scenario.platform.hexapod_geometry()
+    geometry = HexapodGeometry.from_config(scenario.platform)
     legs_m = log.series(PlatformState.TOPIC, "leg_length_m")[:n]
     extension = legs_m - geometry.neutral_leg_length_m
     stroke = np.where(

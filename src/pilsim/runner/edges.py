@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from pilsim.platform import PlatformState
+from pilsim.platform.geometry import HexapodGeometry
 from pilsim.runner.columns import Columns
 from pilsim.scenario.model import Scenario
 from pilsim.signals import AircraftMotion, PilotControls
@@ -34,7 +35,7 @@ def view_topics(scenario: Scenario):
     from pilsim.edges.scene import SceneGeometry
     from pilsim.edges.view_topics import ViewTopics
 
-    geometry = SceneGeometry.from_hexapod(scenario.platform.hexapod_geometry(),
+    geometry = SceneGeometry.from_hexapod(HexapodGeometry.from_config(scenario.platform),
                                           head_offset_m=scenario.platform.sensors.pilot_head_m)
     perception = scenario.perception
     return ViewTopics(geometry, (*perception.f_threshold_mps2, *perception.omega_threshold_radps))

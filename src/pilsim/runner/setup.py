@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import IO
 
 from pilsim import __version__
+from pilsim.platform.geometry import HexapodGeometry
 from pilsim.runner.frame_loop import run_frames
 from pilsim.runner.pacing import REALTIME_PRIORITY, RealtimePacer
 from pilsim.runner.pipeline import Pipeline, build_pipeline, find_aircraft
@@ -63,7 +64,7 @@ def execute(pipe: Pipeline, stream: IO[bytes], *, native: bool = True, forked: b
                 "config": json.dumps(scenario.resolved(), sort_keys=True),
                 "versions": json.dumps(package_versions(), sort_keys=True),
                 "seed": str(scenario.simulation.seed),
-                "platform_joints": json.dumps(scenario.platform.joint_coordinates_json()),
+                "platform_joints": json.dumps(HexapodGeometry.from_config(scenario.platform).joint_record()),
                 "start_time_ns": str(record.start_time_ns),
                 "library": f"pilsim {__version__}",
             },

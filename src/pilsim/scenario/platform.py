@@ -38,12 +38,8 @@ from typing import Annotated, Any
 import numpy as np
 from pydantic import Discriminator, Field, Tag, model_validator
 
-from pilsim.platform.geometry import (
-    HexapodGeometry,
-    coincident_joint_pairs,
-    joints_from_parameters,
-)
 from pilsim.scenario.base import ConfigModel
+from pilsim.scenario.platform_joints import coincident_joint_pairs, joints_from_parameters, neutral_leg_lengths_m
 from pilsim.units import DEG_TO_RAD, G0_MPS2
 
 class ServoMode(Enum):
@@ -84,36 +80,33 @@ class _StrokeConfig(ConfigModel):
         default=3.95, description="Joint-to-joint length of a fully extended actuator, m."
     )
 
-    def hexapod_geometry(self) -> HexapodGeometry:
-        """Resolved geometry (joints and stroke) in the frames of DESIGN.md."""
-        base, upper = self.joint_coordinates_m()
-        return HexapodGeometry(base, upper, self.leg_min_length_m, self.leg_max_length_m)
-
     def joint_coordinates_m(self) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - abstract
         raise NotImplementedError
 
     def _check(self, joints_field: str) -> None:
-        """Raise ``ValueError`` naming the offending field for any unusable geometry."""
+        """Raise ``ValueError`` naming the offending field for a stroke the neutral pose is not in.
+
+        Whether the layout can serve as a motion system at all (a singular Jacobian) is the
+        platform model's to judge, when it is built (:meth:`pilsim.platform.geometry
+        .HexapodGeometry.from_config`; ``pil validate`` builds it).
+        """
         if self.leg_min_length_m >= self.leg_max_length_m:
             raise ValueError(
                 f"leg_max_length_m = {self.leg_max_length_m} m must exceed "
                 f"leg_min_length_m = {self.leg_min_length_m} m"
             )
-        geo = self.hexapod_geometry()
-        l0 = geo.neutral_leg_length_m
+        l0 = neutral_leg_lengths_m(*self.joint_coordinates_m())
         if l0.min() <= self.leg_min_length_m or l0.max() >= self.leg_max_length_m:
             raise ValueError(
                 f"{joints_field}: the neutral pose (leg lengths {l0.min():.4f}..{l0.max():.4f} m) "
                 f"is outside the stroke [leg_min_length_m, leg_max_length_m] = "
                 f"[{self.leg_min_length_m}, {self.leg_max_length_m}] m"
             )
-        for problem in geo.problems():
-            raise ValueError(f"{joints_field}: {problem}")
 
 
 class ParametricGeometryConfig(_StrokeConfig):
     """Hexapod given by radii, pair separations and neutral height (layout in
-    :mod:`pilsim.platform.geometry`).
+    :mod:`pilsim.scenario.platform_joints`).
 
     Defaults (sized in :mod:`pilsim.platform.sizing`): base radius 1.80 m, upper radius 1.00 m,
     20° pair separations, neutral height 2.80 m, legs 2.20–3.95 m (1.75 m stroke).
@@ -404,10 +397,6 @@ class PlatformConfig(ConfigModel):
         default_factory=SensorsConfig, description="Pilot and seat sensor."
     )
 
-    def hexapod_geometry(self) -> HexapodGeometry:
-        """Resolved geometry object used by :mod:`pilsim.platform`."""
-        return self.geometry.hexapod_geometry()
-
     def joint_coordinates_m(self) -> tuple[np.ndarray, np.ndarray]:
         """Resolved joints, whatever form was given.
 
@@ -419,15 +408,3 @@ class PlatformConfig(ConfigModel):
             ``P_i`` in the moving frame (origin at their centroid), m.
         """
         return self.geometry.joint_coordinates_m()
-
-    def joint_coordinates_json(self) -> dict[str, Any]:
-        """JSON-able record of the resolved joints for the log metadata (DESIGN.md contract)."""
-        geo = self.hexapod_geometry()
-        return {
-            "frame": "platform inertial: origin upper-joint centroid, x fwd, y right, z down",
-            "base_joints_inertial_m": geo.base_joints_m.tolist(),
-            "upper_joints_moving_m": geo.upper_joints_m.tolist(),
-            "neutral_leg_length_m": geo.neutral_leg_length_m.tolist(),
-            "leg_min_length_m": geo.leg_min_length_m,
-            "leg_max_length_m": geo.leg_max_length_m,
-        }
