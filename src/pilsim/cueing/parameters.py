@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 from pilsim.scenario.cueing import AdaptiveGainConfig, CueingConfig, TiltConfig
 
@@ -27,7 +27,7 @@ __all__ = [
 ]
 
 
-class Channel(str, Enum):
+class Channel(StrEnum):
     """The six cueing channels, in the order of the platform pose (x, y, z, φ, θ, ψ)."""
 
     SURGE = "surge"
@@ -53,7 +53,7 @@ LINEAR_CHANNELS = (Channel.SURGE, Channel.SWAY, Channel.HEAVE)
 ANGULAR_CHANNELS = (Channel.ROLL, Channel.PITCH, Channel.YAW)
 
 
-class Limiter(Enum):
+class Limiter(StrEnum):
     """Input limiter of a channel."""
 
     NONE = "none"
@@ -61,7 +61,7 @@ class Limiter(Enum):
     SMOOTH = "smooth"  # L * tanh(x / L): unit slope at zero, tends to L
 
 
-class CockpitForceModel(Enum):
+class CockpitForceModel(StrEnum):
     """Paper Eq. 1 (full lever-arm terms) or Eq. 2 (r_x only)."""
 
     FULL = "full"

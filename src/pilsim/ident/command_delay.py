@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 
@@ -19,7 +19,7 @@ from pilsim.ident.errors import IdentificationError
 __all__ = ["StepDelayEstimate", "StepOnset", "StepPath", "step_delay"]
 
 
-class StepOnset(Enum):
+class StepOnset(StrEnum):
     """What one sample of the response stands for, and so where in it the response began."""
 
     BETWEEN_SAMPLES = "between_samples"
@@ -31,7 +31,7 @@ class StepOnset(Enum):
     ``k`` began at ``t_k``; the estimate is exact to the frame."""
 
 
-class StepPath(Enum):
+class StepPath(StrEnum):
     """What a step-response time Δt contains, and so how the command delay follows from it."""
 
     COMMAND = "command"

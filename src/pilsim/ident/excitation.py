@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 
@@ -53,7 +53,7 @@ AGARD_HARMONICS: tuple[int, ...] = (1, 2, 5, 8, 10, 15, 20, 50, 80, 100)
 """The paper's harmonic numbers :math:`k_i` (periods per analysis window)."""
 
 
-class AmplitudeMode(Enum):
+class AmplitudeMode(StrEnum):
     """How the amplitude of each frequency is chosen (paper FIG 9)."""
 
     CONSTANT = "constant"

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 from scipy.optimize import OptimizeResult, least_squares
@@ -28,7 +28,7 @@ _GRID_DAMPING = (0.15, 0.4, 0.8)
 _GRID_DELAY_FRACTIONS = (0.0, 0.05, 0.15, 0.4)
 
 
-class FitDomain(Enum):
+class FitDomain(StrEnum):
     """Where the model was matched to the data."""
 
     FREQUENCY = "frequency"

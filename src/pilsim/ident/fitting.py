@@ -27,7 +27,7 @@ Both minimise :math:`\sum e^2` from a grid start with bounded least squares
 from __future__ import annotations
 
 import math
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 
@@ -49,7 +49,7 @@ __all__ = ["FrequencyWeighting", "TimeWeighting", "fit_frequency_response", "fit
 _NOISE_FLOOR = 0.01
 
 
-class FrequencyWeighting(Enum):
+class FrequencyWeighting(StrEnum):
     """Weight of each frequency in :func:`fit_frequency_response`."""
 
     RELATIVE_NOISE = "relative_noise"
@@ -62,7 +62,7 @@ class FrequencyWeighting(Enum):
     """Plain complex error (large responses dominate)."""
 
 
-class TimeWeighting(Enum):
+class TimeWeighting(StrEnum):
     """Weight of each sample in :func:`fit_time_series`."""
 
     UNIFORM = "uniform"

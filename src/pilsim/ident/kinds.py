@@ -10,14 +10,14 @@ derived before computing the DFT of the input").
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import IntEnum
 
 import numpy as np
 
 __all__ = ["SignalKind", "kind_conversion_factor"]
 
 
-class SignalKind(Enum):
+class SignalKind(IntEnum):
     """Derivative order of a motion signal (linear: m, m/s, m/s²; angular: rad, rad/s, rad/s²)."""
 
     POSITION = 0

@@ -30,7 +30,7 @@ from __future__ import annotations
 import cmath
 import math
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 from scipy import signal
@@ -40,7 +40,7 @@ from pilsim.ident.errors import IdentificationError
 __all__ = ["InputHold", "SecondOrderDelayModel"]
 
 
-class InputHold(Enum):
+class InputHold(StrEnum):
     """How a sampled input is taken to vary between its samples."""
 
     ZERO_ORDER = "zero_order"

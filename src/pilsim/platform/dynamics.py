@@ -51,7 +51,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 from pilsim.jit import njit
@@ -66,7 +66,7 @@ def delay_frames(delay_s: float, dt_s: float) -> int:
     return int(math.floor(delay_s / dt_s + 0.5 + 1e-9))
 
 
-class ResponseKind(Enum):
+class ResponseKind(StrEnum):
     """Which output of a platform frame a sampled response refers to."""
 
     POSE = "pose"

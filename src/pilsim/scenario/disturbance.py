@@ -3,7 +3,7 @@ the wake-vortex encounter and discrete gusts."""
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 from pydantic import Field
 
@@ -24,7 +24,7 @@ class SteadyWindConfig(ConfigModel):
         return self.speed_kt * KT_TO_MPS
 
 
-class TurbulenceSeverity(str, Enum):
+class TurbulenceSeverity(StrEnum):
     """MIL-F-8785C / MIL-HDBK-1797 probability-of-exceedance levels as JSBSim numbers them."""
 
     OFF = "off"

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 from pydantic import Field, model_validator
 
@@ -54,7 +54,7 @@ class InitialConditions(ConfigModel):
         return self.heading_deg * DEG_TO_RAD
 
 
-class TrimMode(str, Enum):
+class TrimMode(StrEnum):
     """JSBSim trim modes (``simulation/do_simple_trim`` values in :data:`JSBSIM_TRIM_CODE`)."""
 
     NONE = "none"

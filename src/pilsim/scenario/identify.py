@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 from pydantic import Field, ValidationInfo, field_validator, model_validator
 
@@ -13,7 +13,7 @@ from pilsim.scenario.platform import PlatformConfig
 CHANNELS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 
 
-class IdentPath(str, Enum):
+class IdentPath(StrEnum):
     """Which part of the motion system a test measures (paper §3.1.1, §3.2.1)."""
 
     TOTAL = "total"
@@ -24,7 +24,7 @@ class IdentPath(str, Enum):
     """H_p: the platform alone, through the direct cabin position path."""
 
 
-class SignalKindName(str, Enum):
+class SignalKindName(StrEnum):
     """Kind of a recorded signal."""
 
     POSITION = "position"
@@ -89,7 +89,7 @@ class ColumnsConfig(ConfigModel):
     output_kind: SignalKindName = Field(SignalKindName.ACCELERATION, description="What the output column holds.")
 
 
-class SourceKind(str, Enum):
+class SourceKind(StrEnum):
     """Where the test data come from."""
 
     MODEL = "model"

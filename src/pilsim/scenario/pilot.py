@@ -8,7 +8,7 @@ then clipped to 0..1.
 from __future__ import annotations
 
 import ipaddress
-from enum import Enum
+from enum import StrEnum
 from typing import Annotated, Literal, Union
 
 from pydantic import Field, field_validator, model_validator
@@ -16,7 +16,7 @@ from pydantic import Field, field_validator, model_validator
 from pilsim.scenario.base import ConfigModel
 
 
-class Control(str, Enum):
+class Control(StrEnum):
     """A pilot control (its JSBSim command property is in :mod:`pilsim.flight.properties`)."""
 
     AILERON = "aileron"
@@ -143,7 +143,7 @@ class RollChannelConfig(ChannelConfig):
     target_bank_deg: float = Field(0.0, ge=-60.0, le=60.0, description="Bank angle held, deg.")
 
 
-class PitchMode(str, Enum):
+class PitchMode(StrEnum):
     """What the elevator loop holds."""
 
     ATTITUDE = "attitude"
@@ -160,7 +160,7 @@ class PitchChannelConfig(ChannelConfig):
     )
 
 
-class YawMode(str, Enum):
+class YawMode(StrEnum):
     """What the rudder loop holds."""
 
     DAMPER = "damper"
@@ -208,7 +208,7 @@ class AxisMapping(ConfigModel):
         return self
 
 
-class JoystickMessage(str, Enum):
+class JoystickMessage(StrEnum):
     """MAVLink message that carries the stick."""
 
     MANUAL_CONTROL = "manual_control"

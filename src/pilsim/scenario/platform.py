@@ -32,7 +32,7 @@ Example
 from __future__ import annotations
 
 import math
-from enum import Enum
+from enum import StrEnum
 from typing import Annotated, Any
 
 import numpy as np
@@ -42,7 +42,7 @@ from pilsim.scenario.base import ConfigModel
 from pilsim.scenario.platform_joints import coincident_joint_pairs, joints_from_parameters, neutral_leg_lengths_m
 from pilsim.units import DEG_TO_RAD, G0_MPS2
 
-class ServoMode(Enum):
+class ServoMode(StrEnum):
     """Where the second-order servo acts."""
 
     DOF = "dof"

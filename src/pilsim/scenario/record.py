@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 from datetime import datetime
 
@@ -11,7 +11,7 @@ from pydantic import Field, field_validator
 from pilsim.scenario.base import ConfigModel
 
 
-class Compression(str, Enum):
+class Compression(StrEnum):
     """Chunk compression of the MCAP file."""
 
     ZSTD = "zstd"
