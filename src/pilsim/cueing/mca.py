@@ -30,8 +30,8 @@ from pilsim.cueing.filterbank import FilterBank, build_filter_bank
 from pilsim.cueing.kernel import build_kernel_params, new_state, reset_state, run_kernel, step_kernel
 from pilsim.cueing.layout import (
     DIRECT_FLAGS, DIRECT_LAYOUT, DIRECT_WIDTH, FLAG_COCKPIT, FLAG_OMEGA_DOT, NON_FINITE_MOTION,
-    NON_FINITE_OUTPUT, O_A_INERTIAL, O_ACCELERATION, O_EULER_RATE_IN, O_F_COCKPIT, O_GAIN, O_POSE,
-    O_TILT, O_VELOCITY, OK, OUTPUT_WIDTH, S_ATTITUDE, S_DIRECT_ACTIVE, S_DIRECT_POSE,
+    NON_FINITE_OUTPUT, O_ACCELERATION, O_POSE,
+    O_VELOCITY, OK, OUTPUT_WIDTH, S_ATTITUDE, S_DIRECT_ACTIVE, S_DIRECT_POSE,
     S_DIRECT_VELOCITY, S_FILTER, S_FRAMES, S_GAIN, S_SCALED_RATE, S_SCALED_RATE_VALID, S_TILT,
     S_TILT_LIMITED, S_TILT_RATE, S_TILT_STAGE, offsets,
 )
@@ -40,7 +40,7 @@ from pilsim.cueing.records import CueingOutput, CueingState, DirectInputs
 from pilsim.fields import frame_from_row, trace_from_rows
 from pilsim.errors import SimulationDiverged
 from pilsim.scenario.cueing import CueingConfig
-from pilsim.signals import AircraftMotion, PlatformCommand
+from pilsim.signals import AircraftMotion
 
 __all__ = ["MotionCueing"]
 

@@ -33,7 +33,6 @@ this module holds the parameters, the result types and the shell around it.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -47,17 +46,9 @@ from pilsim.disturbance.loads import kernel_vector
 from pilsim.disturbance.strips import StripLayout
 from pilsim.disturbance.vortex import VortexPair, root_circulation_m2ps, vortex_spacing_m
 from pilsim.disturbance.wake_kernel import (
-    OUT_AGE,
-    OUT_BY_SURFACE,
-    OUT_CIRCULATION,
     OUT_FORCE,
-    OUT_INDUCED_CG,
     OUT_MOMENT,
-    OUT_PORT,
-    OUT_STARBOARD,
-    OUT_TIME,
     OUT_WIND,
-    OUTPUT_LAYOUT,
     OUTPUT_WIDTH,
     STATE_SIZE,
     WakeKernelParams,

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
 
 from pilsim.ident.session import IdentificationResult
 from pilsim.scenario.identify import CHANNELS, IdentifyConfig

@@ -22,7 +22,6 @@ from pilsim.platform.dynamics import ServoMode, delay_frames
 from pilsim.platform.governor import GovernorConstants
 from pilsim.fields import layout
 from pilsim.platform.records import PlatformState
-from pilsim.platform.safety import N_INTERVENTIONS
 from pilsim.platform.sensors import NOISE_BLOCK, SEAT_CORE_SIZE, reset_seat_state
 from pilsim.units import G0_MPS2
 

@@ -18,6 +18,9 @@ import numpy as np
 
 # Sleeping is coarse (scheduler granularity ~0.1-1 ms); the last stretch is spun for a precise start.
 _SPIN_S = 0.0008
+# A real-time thread wakes when its timer fires (no normal thread stands in its way), so it spins
+# for much less: spinning at SCHED_FIFO holds a whole core from the block sink and the log.
+_SPIN_FIFO_S = 0.0001
 
 REALTIME_PRIORITY = 10
 """SCHED_FIFO priority of a paced frame loop (1-99; low: above every normal thread, below the
@@ -61,18 +64,21 @@ class RealtimePacer:
         self._priority = priority
         self.scheduling = "normal"
         self._restore: object = None
+        self._spin_s = _SPIN_S
 
     def wait(self, index: int) -> None:
         """Block until frame ``index`` is due; record how late it starts."""
         if self._t0 is None:
             self.scheduling, self._restore = _raise_priority(self._priority)
+            if self._restore is not None:
+                self._spin_s = _SPIN_FIFO_S
         now = self._clock()
         if self._t0 is None:
             self._t0 = now
         due = self._t0 + index * self.dt_s
         remaining = due - now
-        if remaining > _SPIN_S:
-            self._sleep(remaining - _SPIN_S)
+        if remaining > self._spin_s:
+            self._sleep(remaining - self._spin_s)
         while self._clock() < due:
             pass
         self._lateness.append(max(0.0, self._clock() - due))
