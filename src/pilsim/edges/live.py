@@ -21,6 +21,8 @@ in ns (both little-endian), payload.
 
 from __future__ import annotations
 
+import socket
+import time
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -28,6 +30,22 @@ from typing import Any
 import orjson
 
 from pilsim.errors import SetupError
+
+# The SDK's stop() returns before its listener has closed; the next run on the same port (or a
+# viewer trying to reconnect) must find it free, so close() waits for it, this long at most.
+_STOP_TIMEOUT_S = 2.0
+
+
+def _wait_until_refused(address: tuple[str, int], timeout_s: float) -> None:
+    """Return once nothing accepts connections at ``address`` (or after ``timeout_s``)."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            with socket.create_connection(address, timeout=0.05):
+                pass
+        except OSError:
+            return  # refused (or unreachable): the port is free
+        time.sleep(0.01)
 
 _INSTALL_HINT = "the live view needs foxglove-sdk: pip install 'pilsim[live]'"
 
@@ -128,6 +146,7 @@ class LiveServer:
         self.published = 0
         self.failed = 0
         self._closed = False
+        self._address = (host, int(self._server.port))
 
     @property
     def port(self) -> int:
@@ -172,3 +191,4 @@ class LiveServer:
         self._server.stop()
         for channel in self._channels.values():
             channel.close()
+        _wait_until_refused(self._address, _STOP_TIMEOUT_S)
