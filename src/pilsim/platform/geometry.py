@@ -10,17 +10,9 @@ to ``P_i``: ``l_i = p + R·P_i − B_i``.
 
 Parametric layout
 -----------------
-The base joints sit in pairs on a circle of radius ``r_B`` at the plane ``z = h`` (the neutral
-height), pair centres at azimuths 60°, 180° and 300° measured from x toward y, the two joints of a
-pair ``±s_B/2`` about the centre. The upper joints sit in pairs on a circle of radius ``r_P`` at
-``z = 0``, pair centres at 0°, 120° and 240°, half separation ``s_P/2``. Each leg joins a base
-joint to the nearer joint of the neighbouring upper pair, so the legs form the usual three
-crossed pairs. With the base pair at the rear (180°) and an upper pair at the front (0°) the
-layout is mirror-symmetric about the x–z plane, so sway, roll and yaw are symmetric.
-
-(The coordinates of this layout are computed by the configuration itself,
-:mod:`pilsim.scenario.platform_joints`.) Leg numbering: leg 0 starts at the base joint at azimuth ``60° − s_B/2``, then counter-clockwise
-seen from above (toward +y first, i.e. increasing azimuth).
+The joint coordinates of the parametric layout (pairs on two circles, legs crossing in three
+pairs, leg numbering) are resolved by the configuration itself and documented there:
+:mod:`pilsim.scenario.platform_joints`.
 """
 
 from __future__ import annotations

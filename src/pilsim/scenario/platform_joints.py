@@ -1,9 +1,9 @@
 """The joint layout a ``[platform.geometry]`` table describes: coordinates from its parameters.
 
-The configuration resolves its own parametric form into joint coordinates (and refuses layouts
-whose joints coincide) with nothing but this arithmetic; what makes a layout usable as a motion
-system (its stroke, its Jacobian) is judged by the platform model
-(:meth:`pilsim.platform.geometry.HexapodGeometry.from_config`). Frames as in DESIGN.md: base
+The configuration resolves its own parametric form into joint coordinates with nothing but this
+arithmetic, and refuses what it can see here (coincident joints, a neutral pose outside the
+stroke); whether the layout can serve as a motion system at all (a non-singular Jacobian) is
+judged by the platform model (:meth:`pilsim.platform.geometry.HexapodGeometry.from_config`). Frames as in DESIGN.md: base
 joints in the platform inertial frame (x forward, y right, z down), upper joints in the moving
 frame.
 
