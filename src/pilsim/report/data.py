@@ -22,6 +22,7 @@ from pilsim.perception import (
 from pilsim.perception.schema import AXES, LINEAR_AXES
 from pilsim.platform import RECOMMENDED_MAX_USAGE
 from pilsim.record import LogError, RunLog
+from pilsim.record.reader import read_trace
 from pilsim.metrics.judge import require_topics
 from pilsim.scenario.model import Scenario
 from pilsim.signals import AircraftMotion, PilotControls
@@ -170,13 +171,11 @@ def _spans(events: CueEvents) -> np.ndarray:
 def _cue_traces(log: RunLog, scenario: Scenario, time_s: np.ndarray, n: int) -> tuple[CueAxisTrace, ...]:
     config = scenario.perception
 
-    def series(key: str) -> np.ndarray:
-        return log.series(PerceivedCues.TOPIC, key)[:n]
-
-    f_a, f_s = series("f_aircraft_mps2"), series("f_simulator_mps2")
+    cues = read_trace(log, PerceivedCues)
+    f_a, f_s = cues.f_aircraft_mps2[:n], cues.f_simulator_mps2[:n]
     # Same trim reference as the metrics: each stream's own first sample.
-    aircraft = np.hstack([f_a - f_a[0], series("omega_aircraft_radps")])
-    simulator = np.hstack([f_s - f_s[0], series("omega_simulator_radps")])
+    aircraft = np.hstack([f_a - f_a[0], cues.omega_aircraft_radps[:n]])
+    simulator = np.hstack([f_s - f_s[0], cues.omega_simulator_radps[:n]])
     thresholds = config.f_threshold_mps2 + config.omega_threshold_radps
     traces = []
     for i, axis in enumerate(AXES):
@@ -203,8 +202,8 @@ def _to_display(pose: np.ndarray) -> np.ndarray:
     return out
 
 
-def _tilt(log: RunLog, scenario: Scenario, time_s: np.ndarray, n: int) -> TiltData:
-    tilt_rad = log.series(CueingOutput.TOPIC, "tilt_rad")[:n]
+def _tilt(cueing, scenario: Scenario, time_s: np.ndarray, n: int) -> TiltData:
+    tilt_rad = cueing.tilt_rad[:n]
     # The same derivative as run_metrics, so the table and the plot agree.
     rate_radps = np.gradient(tilt_rad, time_s, axis=0)
     thresholds_radps = np.asarray(scenario.perception.omega_threshold_radps[:2], dtype=float)
@@ -221,13 +220,14 @@ def _tilt(log: RunLog, scenario: Scenario, time_s: np.ndarray, n: int) -> TiltDa
 def _context(log: RunLog, n: int) -> ContextData | None:
     if log.count(AircraftMotion.TOPIC) < n or log.count(PilotControls.TOPIC) < n:
         return None
-    attitude = np.degrees(log.series(AircraftMotion.TOPIC, "attitude_rad")[:n])
+    motion = read_trace(log, AircraftMotion)
+    attitude = np.degrees(motion.attitude_rad[:n])
     # Heading as a change, unwrapped, so a run through north does not jump by 360 deg.
     attitude[:, 2] = np.degrees(np.unwrap(np.radians(attitude[:, 2] - attitude[0, 2])))
-    controls = log.series(PilotControls.TOPIC, "input_norm")[:n]  # CONTROL_NAMES order
+    controls = read_trace(log, PilotControls).input_norm[:n]  # CONTROL_NAMES order
     return ContextData(
         attitude_deg=attitude,
-        omega_degps=np.degrees(log.series(AircraftMotion.TOPIC, "omega_body_radps")[:n]),
+        omega_degps=np.degrees(motion.omega_body_radps[:n]),
         controls=controls,
     )
 
@@ -265,26 +265,23 @@ def report_data(log: RunLog, scenario: Scenario) -> ReportData:
     dt_s = scenario.simulation.dt_s
     time_s = (round(float(log.times_s(PerceivedCues.TOPIC)[0]) / dt_s) + np.arange(n)) * dt_s
     geometry = HexapodGeometry.from_config(scenario.platform)
-    legs_m = log.series(PlatformState.TOPIC, "leg_length_m")[:n]
-    extension = legs_m - geometry.neutral_leg_length_m
-    stroke = np.where(
-        extension >= 0.0,
-        extension / (geometry.leg_max_length_m - geometry.neutral_leg_length_m),
-        extension / (geometry.neutral_leg_length_m - geometry.leg_min_length_m),
-    )
+    platform, cueing = read_trace(log, PlatformState), read_trace(log, CueingOutput)
+    # Signed: + extended toward the stroke's end, − retracted toward its start.
+    extension = platform.leg_length_m[:n] - geometry.neutral_leg_length_m
+    stroke = np.sign(extension) * geometry.stroke_usage(platform.leg_length_m[:n])
     limits = scenario.platform.limits
     sim = scenario.simulation
     return ReportData(
         time_s=time_s,
         cues=_cue_traces(log, scenario, time_s, n),
         pose=PoseData(
-            pose=_to_display(log.series(PlatformState.TOPIC, "pose")[:n]),
-            pose_cmd=_to_display(log.series(CueingOutput.TOPIC, "pose")[:n]),
+            pose=_to_display(platform.pose[:n]),
+            pose_cmd=_to_display(cueing.pose[:n]),
             limit=_to_display(np.asarray(limits.excursion, dtype=float)),
             recommended_usage=RECOMMENDED_MAX_USAGE,
         ),
         stroke_usage=stroke,
-        tilt=_tilt(log, scenario, time_s, n),
+        tilt=_tilt(cueing, scenario, time_s, n),
         context=_context(log, n),
         frames=n,
         expected_frames=round(sim.duration_s * sim.rate_hz),
