@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import ctypes
 import os
+import socket
 import textwrap
 from pathlib import Path
 
@@ -19,6 +21,16 @@ numba_module()
 
 REPO = Path(__file__).resolve().parents[1]
 EXPERIMENTS = REPO / "experiments"
+
+
+@pytest.fixture
+def udp_receiver():
+    """A UDP socket bound to a free loopback port, 2 s receive timeout (edge packets land here)."""
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sock.bind(("127.0.0.1", 0))
+    sock.settimeout(2.0)
+    yield sock
+    sock.close()
 
 
 @pytest.fixture
@@ -65,3 +77,26 @@ def write_measured_df(path: Path, channels: dict[str, tuple[float, float, float]
     with path.open("w") as stream:
         write_describing_functions_json(stream, dfs)
     return path
+
+
+@pytest.fixture
+def stick():
+    """A virtual SDL joystick, plugged in for the test (skipped where SDL has none)."""
+    from pilsim.edges.joystick import load_sdl, release_sdl
+    from pilsim.errors import SetupError
+    from tests.virtual_stick import VirtualStick
+
+    try:
+        sdl = load_sdl()
+    except SetupError as exc:
+        pytest.skip(str(exc))
+    version = sdl.SDL_version()
+    sdl.SDL_GetVersion(ctypes.byref(version))
+    if (version.major, version.minor, version.patch) < (2, 0, 14):
+        release_sdl(sdl)
+        pytest.skip(f"SDL {version.major}.{version.minor}.{version.patch} has no virtual joysticks (needs 2.0.14)")
+    virtual = VirtualStick(sdl)
+    yield virtual
+    if virtual.handle is not None:
+        virtual.detach()
+    release_sdl(sdl)

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import ctypes
 import json
-import os
 import threading
 import time
 
@@ -14,7 +12,6 @@ import pytest
 from click.testing import CliRunner
 
 from pilsim.cli import main
-from pilsim.errors import SetupError
 from pilsim.metrics import metrics_schema
 from pilsim.record import read_log
 from pilsim.runner.folder import run_to_folder
@@ -23,8 +20,7 @@ from pilsim.signals import PilotControls
 from tests.conftest import EXPERIMENTS
 from tests.integration.test_edges_run import Receiver
 
-os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-from tests.unit.test_edges_joystick import STICK_NAME, VirtualStick  # noqa: E402
+from tests.virtual_stick import STICK_NAME, VirtualStick
 
 STICK = """
 [simulation]
@@ -39,26 +35,6 @@ device = "pilsim test stick"
 start_run = 4
 stop_run = 5
 """
-
-
-@pytest.fixture
-def stick():
-    from pilsim.edges.joystick import load_sdl, release_sdl
-
-    try:
-        sdl = load_sdl()
-    except SetupError as exc:
-        pytest.skip(str(exc))
-    version = sdl.SDL_version()
-    sdl.SDL_GetVersion(ctypes.byref(version))
-    if (version.major, version.minor, version.patch) < (2, 0, 14):
-        release_sdl(sdl)
-        pytest.skip("SDL has no virtual joysticks before 2.0.14")
-    virtual = VirtualStick(sdl)
-    yield virtual
-    if virtual.handle is not None:
-        virtual.detach()
-    release_sdl(sdl)
 
 
 def _wait_for_the_loop(receiver: Receiver) -> None:

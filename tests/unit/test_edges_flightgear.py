@@ -75,20 +75,11 @@ def config(port: int, **kw) -> VisualConfig:
     return VisualConfig(enabled=True, host="127.0.0.1", port=port, **kw)
 
 
-@pytest.fixture
-def receiver():
-    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    sock.bind(("127.0.0.1", 0))
-    sock.settimeout(2.0)
-    yield sock
-    sock.close()
-
-
-def test_packet_is_408_bytes_in_network_order_and_matches_the_header(receiver):
-    sender = FlightGearSender(config(receiver.getsockname()[1]))
+def test_packet_is_408_bytes_in_network_order_and_matches_the_header(udp_receiver):
+    sender = FlightGearSender(config(udp_receiver.getsockname()[1]))
     try:
         assert sender.step(0.0, STATE) is True
-        data = receiver.recv(4096)
+        data = udp_receiver.recv(4096)
     finally:
         sender.close()
     assert NET_FDM.size == 408 and len(data) == 408
@@ -138,18 +129,18 @@ def test_euler_rates_stay_finite_at_vertical_pitch():
     assert all(math.isfinite(d[k]) for k in ("phidot", "thetadot", "psidot"))
 
 
-def test_non_finite_state_is_refused_and_counted(receiver):
+def test_non_finite_state_is_refused_and_counted(udp_receiver):
     with pytest.raises(ValueError, match="finite"):
         pack_fdm(FdmState(latitude_rad=math.nan, longitude_rad=0.0, altitude_m=0.0, attitude_rad=(0, 0, 0)))
-    sender = FlightGearSender(config(receiver.getsockname()[1]))
+    sender = FlightGearSender(config(udp_receiver.getsockname()[1]))
     bad = FdmState(latitude_rad=0.0, longitude_rad=0.0, altitude_m=0.0, attitude_rad=(0.0, math.inf, 0.0))
     assert sender.step(0.0, bad) is False
     assert (sender.rejected, sender.sent) == (1, 0)
     sender.close()
 
 
-def test_decimation_sends_60_packets_per_simulated_second_from_a_100_hz_loop(receiver):
-    sender = FlightGearSender(config(receiver.getsockname()[1], rate_hz=60.0))
+def test_decimation_sends_60_packets_per_simulated_second_from_a_100_hz_loop(udp_receiver):
+    sender = FlightGearSender(config(udp_receiver.getsockname()[1], rate_hz=60.0))
     times = [k * 0.01 for k in range(100)]  # 1 s at 100 Hz, times with float rounding as a loop makes them
     sent_at = [t for t in times if sender.step(t, STATE)]
     sender.close()
@@ -157,10 +148,10 @@ def test_decimation_sends_60_packets_per_simulated_second_from_a_100_hz_loop(rec
     gaps = np.diff(sent_at)
     assert set(np.round(gaps, 9)) == {0.01, 0.02}
     received = 0
-    receiver.settimeout(0.1)
+    udp_receiver.settimeout(0.1)
     with pytest.raises(TimeoutError):
         while True:
-            receiver.recv(4096)
+            udp_receiver.recv(4096)
             received += 1
     assert received == 60
 

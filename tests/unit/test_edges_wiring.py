@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import socket
 
 import numpy as np
 import orjson
@@ -111,28 +110,19 @@ def test_visual_state_returns_jsbsims_geodetic_position_and_the_logged_attitude(
 # --- platform rows to the rig ------------------------------------------------------------------
 
 
-@pytest.fixture
-def receiver():
-    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    sock.bind(("127.0.0.1", 0))
-    sock.settimeout(2.0)
-    yield sock
-    sock.close()
-
-
-def test_rig_feed_sends_pose_legs_and_flags_then_the_run_end(receiver):
+def test_rig_feed_sends_pose_legs_and_flags_then_the_run_end(udp_receiver):
     lay = layout(PlatformState)
     rows = np.zeros((5, lay.width))
     rng = np.random.default_rng(1)
     rows[:, lay.columns("pose")] = rng.normal(scale=0.1, size=(5, 6))
     rows[:, lay.columns("leg_length_m")] = 1.5 + rng.normal(scale=0.01, size=(5, 6))
     rows[3, lay.columns("interventions").start + 2] = 1.0  # a stroke cushion in frame 3 of the range
-    feed = RigFeed(PlatformOutputConfig(enabled=True, port=receiver.getsockname()[1]))
+    feed = RigFeed(PlatformOutputConfig(enabled=True, port=udp_receiver.getsockname()[1]))
     try:
         feed.frames(10, np.arange(11, 16) / 120.0, rows)
         feed.finish()
         feed.finish()  # once only
-        got = [unpack(receiver.recv(200)) for _ in range(6)]
+        got = [unpack(udp_receiver.recv(200)) for _ in range(6)]
     finally:
         feed.close()
     assert [d.frame_index for d in got] == [10, 11, 12, 13, 14, 14]

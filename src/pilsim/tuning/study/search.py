@@ -86,9 +86,14 @@ class SearchResult:
     wall_s: float
 
 
-def _population(problem: StudyProblem, population: int) -> int:
-    # scipy's population: popsize × number of parameters (latin hypercube init).
-    return population * len(problem.free)
+def _plan(problem: StudyProblem, population: int, max_evaluations: int) -> tuple[int, int]:
+    """(candidates per generation, generations after the first) of a budget.
+
+    scipy's population is popsize × the number of parameters (latin hypercube init); the budget
+    is spent in whole generations, at least the first.
+    """
+    size = population * len(problem.free)
+    return size, max(0, max_evaluations // size - 1)
 
 
 def search(problem: StudyProblem, pool, journal: Journal, *, max_evaluations: int, max_minutes: float | None,
@@ -113,8 +118,7 @@ def search(problem: StudyProblem, pool, journal: Journal, *, max_evaluations: in
         Called after every generation.
     """
     start = clock()
-    size = _population(problem, population)
-    generations = max(0, max_evaluations // size - 1)
+    size, generations = _plan(problem, population, max_evaluations)
     counts = {"evaluations": 0, "reused": 0, "generation": 0}
     best: dict[str, object] = {}
     start_x = problem.start_point()
@@ -158,18 +162,17 @@ def search(problem: StudyProblem, pool, journal: Journal, *, max_evaluations: in
     if result.message and "converge" in str(result.message).lower() and stopped["by"] == "evaluations" \
             and counts["generation"] < generations:
         stopped["by"] = "converged"
+    # The start is in the first generation: when it is feasible, the best is feasible too (any
+    # feasible cost is below every infeasible one).
     start_score = best.get("start") or problem.evaluate(start_x)
     x, score = best["x"], best["score"]
-    if not score.feasible and start_score.feasible:
-        x, score = start_x, start_score
     return SearchResult(np.asarray(x), score, start_score, counts["evaluations"], counts["reused"],
                         counts["generation"], stopped["by"], clock() - start)
 
 
 def budget_note(problem: StudyProblem, population: int, max_evaluations: int) -> str:
     """How the budget maps onto generations (for the start line)."""
-    size = _population(problem, population)
-    generations = max(0, max_evaluations // size - 1)
+    size, generations = _plan(problem, population, max_evaluations)
     used = size * (generations + 1)
     note = f"{len(problem.free)} free parameters, {size} candidates per generation, {generations + 1} generations"
     if used != max_evaluations:
