@@ -20,6 +20,7 @@ import fnmatch
 import io
 import json
 import os
+import re
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -56,6 +57,9 @@ KEY_METRICS = (
     "safety_interventions.*",
     "log_metrics_error",
 )
+# The patterns as one ordered alternation: a regex tries alternatives left to right, so the group
+# that matches a key is the first pattern that does (one match per key instead of one per pair).
+_KEY_METRICS_RE = re.compile("|".join(f"(?P<p{i}>{fnmatch.translate(p)})" for i, p in enumerate(KEY_METRICS)))
 
 
 def flatten(data: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -80,12 +84,13 @@ def _flatten_into(flat: dict[str, Any], key: str, value: Any) -> None:
 def key_metrics(metrics: Mapping[str, Any]) -> dict[str, Any]:
     """The :data:`KEY_METRICS` of one run's metrics, flattened, in pattern order."""
     flat = flatten({k: v for k, v in metrics.items() if k not in ("batch", "traceback")})
-    out: dict[str, Any] = {}
-    for pattern in KEY_METRICS:
-        for key, value in flat.items():
-            if key not in out and fnmatch.fnmatchcase(key, pattern):
-                out[key] = value
-    return out
+    ranked = []
+    for order, (key, value) in enumerate(flat.items()):
+        match = _KEY_METRICS_RE.match(key)
+        if match is not None:
+            ranked.append((int(match.lastgroup[1:]), order, key, value))
+    ranked.sort()
+    return {key: value for _, _, key, value in ranked}
 
 
 def result_row(run: Mapping[str, Any], parameter_keys: Sequence[str], metrics: Mapping[str, Any]) -> dict[str, Any]:

@@ -5,7 +5,8 @@
     the command line's start-up against importing click (and pydantic);
 (b) the stage table in µs per frame (:mod:`pilsim.bench.stages`);
 (c) the real-time mode: frame lateness percentiles and overruns over a paced run;
-(d) batch throughput on a small sweep with 1 and 2 local workers (pools warmed up first).
+(d) batch throughput on a small sweep with 1 and 2 local workers (pools warmed up first), beside
+    the machine's own 2-core scaling (:mod:`pilsim.bench.batch`).
 
 Targets are reported against, never asserted (:data:`TARGETS`).
 """
@@ -13,14 +14,12 @@ Targets are reported against, never asserted (:data:`TARGETS`).
 from __future__ import annotations
 
 import os
-import statistics
-import time
 from pathlib import Path
 from typing import Any
 
 from pilsim.scenario.model import Scenario
 
-__all__ = ["TARGETS", "batch_throughput", "format_bench", "realtime", "run_bench"]
+__all__ = ["TARGETS", "format_bench", "realtime", "run_bench"]
 
 # Issue 14's targets: (name, comparison, bound).
 TARGETS: dict[str, tuple[str, float]] = {
@@ -81,51 +80,6 @@ def _steal_s() -> float | None:
         return None
 
 
-def batch_throughput(path: Path, out_root: Path, *, runs: int = 16, duration_s: float = 25.0,
-                     settle_s: float = 10.0, pairs: int = 5) -> dict[str, Any]:
-    """(d) Runs per minute of a small sweep (``runs`` repeats of ``path``) with 1 and 2 workers.
-
-    The runs have the shape of the shipped wake sweep (``experiments/sweep-wake.toml``: 25 s after
-    10 s of motion settling). The two pools are timed in turn ``pairs`` times and the median ratio
-    is quoted, as for the whole processes: one timed window is one or two seconds, and on this
-    virtual machine the host's stalls moved a single ratio between 1.3 and 2.2 (the 1-worker time
-    of the same batch alone varied by 1.6 x).
-    """
-    from pilsim.batch.expand import expand_sweep
-    from pilsim.batch.local_backend import ProcessPoolBackend
-    from pilsim.batch.run import run_batch
-    from pilsim.scenario.load import read_toml
-    from pilsim.scenario.sweep import Sweep, SweepFile
-
-    sweep = Sweep(name="bench", base=path.name, repeats=runs,
-                  overrides={"simulation": {"duration_s": duration_s, "motion_settle_s": settle_s}})
-    base_data = read_toml(path)
-    base_data.setdefault("name", path.stem)
-    plan = expand_sweep(SweepFile(path=path.parent / "bench-sweep.toml", sweep=sweep, base_path=path,
-                                  base_data=base_data))
-    walls: dict[int, list[float]] = {1: [], 2: []}
-    completed: dict[int, int] = {}
-    with ProcessPoolBackend(1) as one, ProcessPoolBackend(2) as two:
-        one.warm_up()
-        two.warm_up()
-        for pair in range(pairs):
-            for workers, backend in ((1, one), (2, two)):
-                start = time.perf_counter()
-                outcome = run_batch(plan, out_root / f"pair-{pair}-workers-{workers}", backend)
-                walls[workers].append(time.perf_counter() - start)
-                completed[workers] = outcome.statuses.get("completed", 0)
-    ratios = sorted(a / b for a, b in zip(walls[1], walls[2], strict=True))
-    figures: dict[str, Any] = {"runs": runs, "run_duration_s": duration_s, "settle_s": settle_s, "pairs": pairs,
-                               "workers": {}}
-    for workers in (1, 2):
-        wall = statistics.median(walls[workers])
-        figures["workers"][str(workers)] = {"wall_time_s": wall, "runs_per_min": runs / wall * 60.0,
-                                            "completed": completed[workers]}
-    figures["ratio_2_to_1"] = statistics.median(ratios)
-    figures["ratio_range"] = [ratios[0], ratios[-1]]
-    return figures
-
-
 def _check(name: str, value: float) -> dict[str, Any]:
     op, bound = TARGETS[name]
     met = value >= bound if op == ">=" else value <= bound
@@ -133,7 +87,7 @@ def _check(name: str, value: float) -> dict[str, Any]:
 
 
 def run_bench(scenario: Scenario, path: Path, *, scratch: Path, pairs: int, long_s: float, short_s: float,
-              stage_s: float, realtime_s: float | None, batch: bool) -> dict[str, Any]:
+              stage_s: float, realtime_s: float | None, batch: bool, batch_pairs: int = 15) -> dict[str, Any]:
     """Every measurement, and each headline figure next to its target (``figures["targets"]``).
 
     ``realtime_s=None`` skips (c), ``batch=False`` skips (d). The machine's load average before
@@ -164,7 +118,9 @@ def run_bench(scenario: Scenario, path: Path, *, scratch: Path, pairs: int, long
         checks["realtime_lateness_p99_ms"] = _check("realtime_lateness_p99_ms", paced.get("lateness_p99_ms", float("inf")))
         checks["realtime_overruns"] = _check("realtime_overruns", paced.get("overruns", 1))
     if batch:
-        out["batch"] = batch_throughput(path, scratch / "batch")
+        from pilsim.bench.batch import batch_throughput
+
+        out["batch"] = batch_throughput(path, scratch / "batch", pairs=batch_pairs)
         checks["batch_2_to_1_ratio"] = _check("batch_2_to_1_ratio", out["batch"]["ratio_2_to_1"])
     out["targets"] = checks
     out["load_average_1min"] = {"before": load_before, "after": os.getloadavg()[0], "cores": os.cpu_count()}
@@ -206,6 +162,10 @@ def format_bench(figures: dict[str, Any]) -> str:
                      f"{d['pairs']} pairs: 1 worker {w1['runs_per_min']:.1f} runs/min, 2 workers {w2['runs_per_min']:.1f} "
                      f"runs/min (medians): ratio {d['ratio_2_to_1']:.2f} (pairs {d['ratio_range'][0]:.2f}-"
                      f"{d['ratio_range'][1]:.2f})")
+        m = d["machine"]
+        lines.append(f"      the machine itself (pure-Python tasks of {m['task_s'] * 1e3:.0f} ms, same pools' shape): "
+                     f"ratio {m['ratio_2_to_1']:.2f} (pairs {m['ratio_range'][0]:.2f}-{m['ratio_range'][1]:.2f}); "
+                     f"batch over machine {m['batch_to_machine']:.3f}")
     lines.append("  targets:")
     for name, check in figures["targets"].items():
         lines.append(f"      {name:<26} {check['value']:10.3f}  {check['target']:<8} {'met' if check['met'] else 'NOT met'}")
