@@ -25,15 +25,18 @@ reset.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+import signal
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
 
 from pilsim.kernel_cache import cache_root, source_key
 
-__all__ = ["Kernel", "aot_state", "cache_root", "intrinsic", "jitable", "njit", "numba_module", "source_key",
-           "type_key"]
+__all__ = ["Kernel", "aot_state", "cache_root", "interrupts_held", "intrinsic", "jitable", "njit", "numba_module",
+           "source_key", "type_key"]
 
 _DEFAULT_OPTIONS = {"cache": True, "error_model": "numpy"}
 
@@ -167,6 +170,8 @@ class Kernel:
         self.__doc__ = py_func.__doc__
         self.__wrapped__ = py_func
         self._dispatcher = None
+        # Argument types numba has compiled (or loaded) this kernel for in this process.
+        self._compiled: set[tuple] = set()
 
     @property
     def dispatcher(self):
@@ -184,7 +189,8 @@ class Kernel:
             return found
         numba = numba_module()
         self._record(args)
-        return self.dispatcher.compile(tuple(numba.typeof(a) for a in args))
+        with interrupts_held():
+            return self.dispatcher.compile(tuple(numba.typeof(a) for a in args))
 
     def fixed(self) -> Callable:
         """A callable that resolves :meth:`entry` on its first call and reuses it: for a caller
@@ -205,7 +211,14 @@ class Kernel:
             if found is not None:
                 return found(*args)
         self._record(args)
-        return self.dispatcher(*args)
+        key = tuple(type_key(a) for a in args)
+        if key in self._compiled:
+            return self.dispatcher(*args)
+        # The first call for these types compiles (or loads from the cache) before it runs.
+        with interrupts_held():
+            result = self.dispatcher(*args)
+        self._compiled.add(key)
+        return result
 
     def _record(self, args: tuple) -> None:
         if _REGISTRY.recording is not None:
@@ -216,6 +229,39 @@ class Kernel:
 
     def __repr__(self) -> str:
         return f"<pilsim kernel {self.name}>"
+
+
+@contextmanager
+def interrupts_held() -> Iterator[None]:
+    """Hold Ctrl-C and SIGTERM while the block runs, then deliver them to the handlers in force.
+
+    numba's compiler is Python: an exception raised by a signal handler in the middle of it
+    leaves the kernel's library half built, and a later call of the kernel fails with numba's
+    "no compiled object yet" instead of the run stopping as it should. The signals that arrive
+    meanwhile are noted and raised again at the end, so the process stops (Ctrl-C, SIGTERM as
+    :mod:`pilsim.cli.stop` makes it) as soon as the compile is whole. Handlers can only be set,
+    and only ever run, in the main thread: elsewhere the block runs as it is.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    arrived: list[int] = []
+
+    def note(signum: int, frame: object) -> None:
+        arrived.append(signum)
+
+    held = {}
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        # None: a handler not set from Python, which could not be put back.
+        if signal.getsignal(signum) is not None:
+            held[signum] = signal.signal(signum, note)
+    try:
+        yield
+    finally:
+        for signum, previous in held.items():
+            signal.signal(signum, previous)
+        for signum in dict.fromkeys(arrived):
+            signal.raise_signal(signum)
 
 
 def _aot_enabled() -> bool:
