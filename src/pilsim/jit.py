@@ -66,11 +66,11 @@ def numba_module():
     from numba.extending import register_jitable, typeof_impl
 
     @typeof_impl.register(Kernel)
-    def _typeof_kernel(value, context):  # noqa: ANN001, ANN202 - numba's typeof protocol
+    def _typeof_kernel(value, context):
         return types.Dispatcher(value.dispatcher)
 
     @typeof_impl.register(_LazyIntrinsic)
-    def _typeof_intrinsic(value, context):  # noqa: ANN001, ANN202
+    def _typeof_intrinsic(value, context):
         # An intrinsic has no typeof of its own: the typing context knows it as a global.
         from numba.core.registry import cpu_target
 

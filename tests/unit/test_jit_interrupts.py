@@ -19,12 +19,12 @@ from pilsim.jit import interrupts_held, intrinsic, njit
 
 
 def _signalling(signum: int):
-    def typing(typingctx, x):  # noqa: ANN001, ANN202 - numba's intrinsic protocol
+    def typing(typingctx, x):
         from numba.core import types
 
         os.kill(os.getpid(), signum)  # arrives while numba types the kernel that uses this
 
-        def codegen(context, builder, sig, args):  # noqa: ANN001, ANN202
+        def codegen(context, builder, sig, args):
             return args[0]
 
         return types.int64(types.int64), codegen
