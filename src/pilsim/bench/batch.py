@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 import multiprocessing
 import statistics
+import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -57,6 +58,10 @@ def batch_throughput(path: Path, out_root: Path, *, runs: int = 16, duration_s: 
     from pilsim.batch.run import run_batch
 
     plan = _plan(path, runs=runs, duration_s=duration_s, settle_s=settle_s)
+    # A folder of its own: a batch resumes into a folder that holds finished runs, and would time
+    # nothing but its tables.
+    out_root.mkdir(parents=True, exist_ok=True)
+    out_root = Path(tempfile.mkdtemp(prefix="batch-bench-", dir=out_root))
     walls: dict[int, list[float]] = {1: [], 2: []}
     machine: dict[int, list[float]] = {1: [], 2: []}
     completed: dict[int, int] = {}
@@ -72,15 +77,17 @@ def batch_throughput(path: Path, out_root: Path, *, runs: int = 16, duration_s: 
             raise RuntimeError(f"the benchmark's runs did not complete: {calibrate.statuses}")
         run_s = min(_elapsed_s(out_root / "calibrate", spec.run_id) for spec in plan.specs[:2])
         iterations = _iterations_for(run_s, spin_one)
-        list(spin_two.map(spin, [1000, 1000], chunksize=1))
+        list(spin_two.map(spin, [1000, 1000], chunksize=1))  # starts both of its workers
         for pair in range(pairs):
-            order = ((1, one), (2, two)) if pair % 2 == 0 else ((2, two), (1, one))
-            for workers, backend in order:
+            for workers in _order(pair):
                 start = time.perf_counter()
-                outcome = run_batch(plan, out_root / f"pair-{pair}-workers-{workers}", backend)
+                outcome = run_batch(plan, out_root / f"pair-{pair}-workers-{workers}", one if workers == 1 else two)
                 walls[workers].append(time.perf_counter() - start)
                 completed[workers] = outcome.statuses.get("completed", 0)
-            for workers, pool in ((1, spin_one), (2, spin_two)) if pair % 2 == 0 else ((2, spin_two), (1, spin_one)):
+                if outcome.ran != runs:
+                    raise RuntimeError(f"{out_root}: the benchmark's batch ran {outcome.ran} of {runs} runs")
+            for workers in _order(pair):
+                pool = spin_one if workers == 1 else spin_two
                 start = time.perf_counter()
                 list(pool.map(spin, [iterations] * runs, chunksize=1))
                 machine[workers].append(time.perf_counter() - start)
@@ -100,6 +107,11 @@ def batch_throughput(path: Path, out_root: Path, *, runs: int = 16, duration_s: 
         "batch_to_machine": statistics.median(r / m for r, m in zip(ratios, machine_ratios, strict=True)),
     }
     return figures
+
+
+def _order(pair: int) -> tuple[int, int]:
+    """Worker counts in the order pair ``pair`` times them: 1 then 2, then 2 then 1, and so on."""
+    return (1, 2) if pair % 2 == 0 else (2, 1)
 
 
 def _elapsed_s(out_dir: Path, run_id: str) -> float:
