@@ -20,6 +20,17 @@ from pilsim.jit import numba_module  # noqa: E402
 numba_module()
 
 REPO = Path(__file__).resolve().parents[1]
+
+
+def terminal_sigint() -> None:
+    """``preexec_fn`` of a child that a test stops with SIGINT: a terminal's disposition for it.
+
+    A suite started in the background (``cmd &`` in a script, nohup) hands its children SIGINT
+    ignored, and Python then installs no KeyboardInterrupt handler: the child would never stop.
+    """
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 EXPERIMENTS = REPO / "experiments"
 
 

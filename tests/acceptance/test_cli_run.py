@@ -18,7 +18,7 @@ from pilsim.cli import main
 from pilsim.record import read_log
 from pilsim.record.reader import read_trace
 from pilsim.signals import AircraftMotion, PilotControls
-from tests.conftest import EXPERIMENTS
+from tests.conftest import EXPERIMENTS, terminal_sigint
 
 SHORT = """
 [aircraft]
@@ -165,17 +165,11 @@ def test_exception_mid_run_leaves_readable_log(tmp_path, write_scenario, monkeyp
     assert log.count(AircraftMotion.TOPIC) == log.count(PilotControls.TOPIC) == 120
 
 
-def _default_sigint() -> None:
-    # A test run in the background or under nohup hands its children SIGINT ignored, and Python
-    # then installs no KeyboardInterrupt handler: give the run the disposition of a terminal's.
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 def _start(tmp_path: Path, scenario: Path, *extra: str) -> subprocess.Popen:
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     return subprocess.Popen(
         [sys.executable, "-m", "pilsim.cli", "run", str(scenario), "--out", str(tmp_path / "out"), *extra],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, preexec_fn=_default_sigint,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, preexec_fn=terminal_sigint,
     )
 
 

@@ -28,7 +28,7 @@ from pilsim.folder_lock import LOCK_NAME, FolderLock
 from pilsim.record import read_log
 from pilsim.record.reader import read_trace
 from pilsim.signals import AircraftMotion, PilotControls
-from tests.conftest import EXPERIMENTS
+from tests.conftest import EXPERIMENTS, terminal_sigint
 
 LONG = """
 name = "{name}"
@@ -55,7 +55,8 @@ def _scenario(folder: Path, *, name: str = "faults", duration: float = 600.0) ->
 def _pil(*args: str, new_session: bool = False) -> subprocess.Popen:
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     return subprocess.Popen([sys.executable, "-m", "pilsim.cli", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, env=env, start_new_session=new_session)
+                            stderr=subprocess.PIPE, env=env, start_new_session=new_session,
+                            preexec_fn=terminal_sigint)
 
 
 def _wait_for(predicate, timeout_s: float = 60.0, what: str = "") -> None:

@@ -21,7 +21,7 @@ from pilsim.batch.run import run_batch
 from pilsim.batch.worker import write_record
 from pilsim.cli.batch import batch
 from pilsim.scenario.sweep import load_sweep
-from tests.conftest import EXPERIMENTS
+from tests.conftest import EXPERIMENTS, terminal_sigint
 
 BASE = EXPERIMENTS / "wake-encounter.toml"
 # zip: a normal run, one that does not trim (100 KCAS), one that diverges at once (speed below
@@ -167,7 +167,8 @@ def test_ctrl_c_keeps_finished_runs_and_the_rerun_does_only_the_rest(tmp_path):
     out = tmp_path / "out"
     command = [sys.executable, "-c", "from pilsim.cli.batch import batch; batch()", str(sweep),
                "--out", str(out), "--workers", "1"]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=terminal_sigint)
     deadline = time.monotonic() + 60.0
     while not list(out.glob("runs/*/metrics.json")) and time.monotonic() < deadline:
         time.sleep(0.05)

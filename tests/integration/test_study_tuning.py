@@ -255,13 +255,15 @@ def test_ctrl_c_stops_pil_tune_resumably(tmp_path):
     import sys
     import time
 
+    from tests.conftest import terminal_sigint
+
     text = SMALL.replace("max_evaluations = 24", "max_evaluations = 400")
     path = tmp_path / "long.toml"
     path.write_text(text, encoding="utf-8")
     out = tmp_path / "out"
     command = [sys.executable, "-m", "pilsim.cli", "tune", str(path), "--out", str(out)]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+                               preexec_fn=terminal_sigint)
     journal = out / "journal.jsonl"
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and (not journal.exists() or len(journal.read_text().splitlines()) < 20):
