@@ -87,7 +87,7 @@ def _check(name: str, value: float) -> dict[str, Any]:
 
 
 def run_bench(scenario: Scenario, path: Path, *, scratch: Path, pairs: int, long_s: float, short_s: float,
-              stage_s: float, realtime_s: float | None, batch: bool, batch_pairs: int = 15) -> dict[str, Any]:
+              stage_s: float, realtime_s: float | None, batch: bool, batch_pairs: int) -> dict[str, Any]:
     """Every measurement, and each headline figure next to its target (``figures["targets"]``).
 
     ``realtime_s=None`` skips (c), ``batch=False`` skips (d). The machine's load average before
